@@ -1,0 +1,18 @@
+"""Blender operators: thin wrappers that gather inputs through walker_addon, call the solvers,
+bake and report. Every operator supports undo and reports errors instead of raising."""
+import bpy
+
+from . import add_rig
+
+CLASSES = (*add_rig.CLASSES,)
+
+
+def register():
+    for cls in CLASSES:
+        bpy.utils.register_class(cls)
+
+
+def unregister():
+    for cls in reversed(CLASSES):
+        if getattr(cls, "is_registered", False):
+            bpy.utils.unregister_class(cls)

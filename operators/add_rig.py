@@ -1,0 +1,23 @@
+"""Add ▸ Armature ▸ Walker Human."""
+import bpy
+from bpy.props import FloatProperty
+
+
+class WALKER_OT_add_rig(bpy.types.Operator):
+    """Add the Walker Human armature (18 bones, skinned low-poly body) at the 3D cursor"""
+
+    bl_idname = "walker.add_rig"
+    bl_label = "Walker Human"
+    bl_options = {"REGISTER", "UNDO"}
+
+    height: FloatProperty(name="Height", default=1.75, min=0.5, max=2.5, unit="LENGTH",
+                          description="Standing height of the figure, sole to top of the head")
+
+    def execute(self, context):
+        from ..walker_addon import rig_builder
+
+        rig_builder.build_walker_human(context, self.height)
+        return {"FINISHED"}
+
+
+CLASSES = (WALKER_OT_add_rig,)

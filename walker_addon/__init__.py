@@ -1,0 +1,18 @@
+"""The Blender side of Walker: settings, panel, scene adapters, rig builder, baker, overlay, CLI.
+
+`register()`/`unregister()` are called by the extension entry point (the repository root's
+`__init__.py`) and by the CLI; both are idempotent so enable → disable → enable is clean.
+"""
+from . import cli, menus, props
+
+_MODULES = (props, menus, cli)
+
+
+def register():
+    for module in _MODULES:
+        module.register()
+
+
+def unregister():
+    for module in reversed(_MODULES):
+        module.unregister()

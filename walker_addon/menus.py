@@ -1,0 +1,14 @@
+"""Menu entries: Add ▸ Armature ▸ Walker Human."""
+import bpy
+
+
+def _add_armature_menu(self, context):
+    self.layout.operator("walker.add_rig", text="Walker Human", icon="ARMATURE_DATA")
+
+
+def register():
+    bpy.types.VIEW3D_MT_armature_add.append(_add_armature_menu)
+
+
+def unregister():
+    bpy.types.VIEW3D_MT_armature_add.remove(_add_armature_menu)
