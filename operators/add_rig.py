@@ -2,6 +2,8 @@
 import bpy
 from bpy.props import FloatProperty
 
+from ..walker_addon import rig_builder
+
 
 class WALKER_OT_add_rig(bpy.types.Operator):
     """Add the Walker Human armature (18 bones, skinned low-poly body) at the 3D cursor"""
@@ -14,9 +16,11 @@ class WALKER_OT_add_rig(bpy.types.Operator):
                           description="Standing height of the figure, sole to top of the head")
 
     def execute(self, context):
-        from ..walker_addon import rig_builder
-
-        rig_builder.build_walker_human(context, self.height)
+        try:
+            rig_builder.build_walker_human(context, self.height)
+        except (RuntimeError, ValueError) as exc:
+            self.report({"ERROR"}, f"Could not add the Walker Human: {exc}")
+            return {"CANCELLED"}
         return {"FINISHED"}
 
 
