@@ -127,7 +127,7 @@ def walker_human_layout(height: float = 1.75) -> dict[str, BoneSpec]:
             BoneSpec(f"forearm.{side}", f"upper_arm.{side}", elbow, wrist, fwd, "X",
                      {"X": (0, 145)}),
             BoneSpec(f"thigh.{side}", "pelvis", (s * hip_x, 0, hip_z), (s * hip_x, 0, knee_z), fwd,
-                     "XYZ", {"X": (-30, 120), "Y": (-45, 45), "Z": (-45, 30)}),
+                     "XYZ", {"X": (-30, 120), "Y": (-45, 45), "Z": (-30, 45)}),
             BoneSpec(f"shin.{side}", f"thigh.{side}", (s * hip_x, 0, knee_z),
                      (s * hip_x, 0, ankle_z), back, "X", {"X": (0, 150)}),
             BoneSpec(f"foot.{side}", f"shin.{side}", (s * hip_x, 0, ankle_z),
@@ -137,7 +137,16 @@ def walker_human_layout(height: float = 1.75) -> dict[str, BoneSpec]:
                      (s * hip_x, toe_y, 0.0), _perpendicular_up(toe_y - ball_y, -BALL_HEIGHT * H),
                      "X", {"X": (-40, 70)}),
         ]
-    return {b.name: b for b in specs}
+    return {b.name: _mirror_limits(b) for b in specs}
+
+
+def _mirror_limits(spec: BoneSpec) -> BoneSpec:
+    """Limits are written for the left side. On the right, X keeps its meaning (flexion) while
+    rotations about Y and Z turn the other way, so their ranges mirror: (lo, hi) -> (-hi, -lo)."""
+    if not spec.name.endswith(".R"):
+        return spec
+    limits = {axis: (lo, hi) if axis == "X" else (-hi, -lo) for axis, (lo, hi) in spec.limits.items()}
+    return BoneSpec(spec.name, spec.parent, spec.head, spec.tail, spec.z_axis, spec.dofs, limits)
 
 
 def _perpendicular_up(dy: float, dz: float) -> tuple:
