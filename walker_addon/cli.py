@@ -10,6 +10,8 @@ Errors are one line on stderr and a non-zero exit; nothing is written over the i
 from __future__ import annotations
 
 import argparse
+import os
+import shutil
 import sys
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
@@ -62,6 +64,13 @@ def build_parser(blend_loaded: bool = False) -> argparse.ArgumentParser:
 
 def main(argv: list[str], blend_loaded: bool = False) -> int:
     """Entry for both doors; returns the process exit code."""
+    code = _run(argv, blend_loaded)
+    if not blend_loaded and _is_python_door():
+        _leave_bpy_module(code)
+    return code
+
+
+def _run(argv: list[str], blend_loaded: bool) -> int:
     try:
         args = build_parser(blend_loaded).parse_args(argv)
         if args.command == "bake":
@@ -78,6 +87,25 @@ def main(argv: list[str], blend_loaded: bool = False) -> int:
     except SystemExit as exit_:  # --help
         return int(exit_.code or 0)
     return EXIT_USAGE
+
+
+def _is_python_door() -> bool:
+    """True when this process is `python -m walker` itself (not a test or Blender calling main)."""
+    spec = getattr(sys.modules.get("__main__"), "__spec__", None)
+    return spec is not None and spec.name == __package__.rpartition(".")[0] + ".__main__"
+
+
+def _leave_bpy_module(code: int):
+    """End `python -m walker` now with `code` on bpy 4.x: that module crashes (SIGSEGV, exit 139)
+    in its C++ exit destructors once any class with Python callbacks was registered, even after
+    unregistering it. Remove Blender's session temp folder, which that teardown would have."""
+    bpy = sys.modules.get("bpy")
+    if bpy is None or bpy.app.version >= (5, 0, 0):
+        return
+    sys.stdout.flush()
+    sys.stderr.flush()
+    shutil.rmtree(bpy.app.tempdir, ignore_errors=True)
+    os._exit(code)
 
 
 def _blender_door(argv):
