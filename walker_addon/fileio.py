@@ -1,0 +1,85 @@
+"""Reading and writing .blend files for the CLI: clear one-sentence errors, atomic writes."""
+from __future__ import annotations
+
+import os
+import uuid
+
+import bpy
+
+from ..solvers.errors import WalkerError
+
+# First bytes of a .blend: plain, gzip-compressed (Blender < 3.0) or zstd-compressed (3.0+).
+_BLEND_MAGIC = (b"BLENDER", b"\x1f\x8b", b"\x28\xb5\x2f\xfd")
+
+
+def open_blend(path: str):
+    """Open `path` as the current file; raise WalkerError saying why it cannot be read."""
+    def fail(reason):
+        raise WalkerError(f"cannot read '{path}': {reason}")
+
+    if not os.path.exists(path):
+        fail("no such file")
+    if os.path.isdir(path):
+        fail("it is a folder, not a .blend file")
+    try:
+        with open(path, "rb") as f:
+            head = f.read(7)
+    except OSError as err:
+        fail(err.strerror or str(err))
+    if not head.startswith(_BLEND_MAGIC):
+        fail("not a .blend file")
+    try:
+        bpy.ops.wm.open_mainfile(filepath=os.path.abspath(path))
+    except RuntimeError as err:
+        detail = str(err).strip().splitlines()[-1] if str(err).strip() else "unknown error"
+        fail(f"Blender could not load it (corrupt or truncated?): {detail.removeprefix('Error: ')}")
+
+
+def save_blend_atomic(path: str, *, overwrite_input: bool = False) -> str:
+    """Save the current file as a copy to `path` atomically (temporary file in the same folder,
+    then rename), leaving no .blend1 backup. Refuses to write over the open file unless
+    `overwrite_input`. Returns the absolute path written."""
+    path = os.path.abspath(path)
+    folder = os.path.dirname(path)
+    if not os.path.isdir(folder):
+        raise WalkerError(f"cannot write '{path}': folder '{folder}' does not exist")
+    if os.path.isdir(path):
+        raise WalkerError(f"cannot write '{path}': it is a folder")
+    current = bpy.data.filepath
+    if current and not overwrite_input and _same_file(path, current):
+        raise WalkerError(f"refusing to write over the open file '{path}' (use --save)")
+    # A name that does not exist yet: Blender would back up an existing file as .blend1.
+    tmp = os.path.join(folder, f".{os.path.basename(path)}.{uuid.uuid4().hex[:12]}.tmp.blend")
+    try:
+        bpy.ops.wm.save_as_mainfile(filepath=tmp, copy=True)
+        os.replace(tmp, path)
+    except (RuntimeError, OSError) as err:
+        raise WalkerError(f"cannot write '{path}': {str(err).strip()}") from None
+    finally:
+        for leftover in (tmp, tmp + "1"):
+            if os.path.exists(leftover):
+                os.remove(leftover)
+    return path
+
+
+def save_render_atomic(scene, path: str) -> str:
+    """Render `scene` with its own settings and write the still image to `path` atomically."""
+    path = os.path.abspath(path)
+    root, ext = os.path.splitext(path)
+    tmp = f"{os.path.dirname(path)}/.{os.path.basename(root)}.{uuid.uuid4().hex[:12]}.tmp{ext}"
+    try:
+        bpy.ops.render.render(scene=scene.name)
+        bpy.data.images["Render Result"].save_render(tmp, scene=scene)
+        os.replace(tmp, path)
+    except (RuntimeError, OSError) as err:
+        raise WalkerError(f"cannot render '{path}': {str(err).strip()}") from None
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+    return path
+
+
+def _same_file(a: str, b: str) -> bool:
+    if os.path.exists(a) and os.path.exists(b):
+        return os.path.samefile(a, b)
+    return os.path.realpath(a) == os.path.realpath(b)
