@@ -31,8 +31,14 @@ def open_blend(path: str):
     try:
         bpy.ops.wm.open_mainfile(filepath=os.path.abspath(path))
     except RuntimeError as err:
-        detail = str(err).strip().splitlines()[-1] if str(err).strip() else "unknown error"
-        fail(f"Blender could not load it (corrupt or truncated?): {detail.removeprefix('Error: ')}")
+        fail(f"Blender could not load it ({_blender_reason(err)})")
+
+
+def _blender_reason(err: RuntimeError) -> str:
+    """The useful part of Blender's 'Error: Loading "…" failed: <reason>' message."""
+    lines = str(err).strip().splitlines() or ["unknown error"]
+    reason = lines[-1].removeprefix("Error: ")
+    return reason.split(" failed: ", 1)[-1] if reason.startswith("Loading ") else reason
 
 
 def save_blend_atomic(path: str, *, overwrite_input: bool = False) -> str:
@@ -46,8 +52,8 @@ def save_blend_atomic(path: str, *, overwrite_input: bool = False) -> str:
     if os.path.isdir(path):
         raise WalkerError(f"cannot write '{path}': it is a folder")
     current = bpy.data.filepath
-    if current and not overwrite_input and _same_file(path, current):
-        raise WalkerError(f"refusing to write over the open file '{path}' (use --save)")
+    if current and not overwrite_input and same_file(path, current):
+        raise WalkerError(f"refusing to write over the open file '{path}'")
     # A name that does not exist yet: Blender would back up an existing file as .blend1.
     tmp = os.path.join(folder, f".{os.path.basename(path)}.{uuid.uuid4().hex[:12]}.tmp.blend")
     try:
@@ -79,7 +85,8 @@ def save_render_atomic(scene, path: str) -> str:
     return path
 
 
-def _same_file(a: str, b: str) -> bool:
+def same_file(a: str, b: str) -> bool:
+    """True when `a` and `b` name the same file (existing or not)."""
     if os.path.exists(a) and os.path.exists(b):
         return os.path.samefile(a, b)
     return os.path.realpath(a) == os.path.realpath(b)
