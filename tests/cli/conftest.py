@@ -1,0 +1,67 @@
+"""CLI tests: `python -m walker` as a subprocess (the bpy-module door) and the Blender door's
+function in-process, with Walker enabled as an installed extension."""
+import atexit
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+import blender_setup  # noqa: E402  (must precede bpy)
+import bpy  # noqa: E402
+import pytest  # noqa: E402
+
+WALKER = sys.modules.get(blender_setup.MODULE)
+if WALKER is None or not getattr(WALKER, "__addon_enabled__", False):
+    WALKER = blender_setup.enable_walker()
+
+
+def pytest_sessionfinish(session, exitstatus):
+    """bpy 4.x crashes (SIGSEGV) in its C++ exit destructors once an add-on registered classes
+    with Python callbacks, even unregistered, which turns a passing run into exit 139: leave
+    with pytest's own status instead (as `python -m walker` does, see walker_addon.cli)."""
+    if bpy.app.version < (5, 0, 0):
+        atexit.register(_exit_now, int(exitstatus))
+
+
+def _exit_now(status):
+    sys.stdout.flush()
+    sys.stderr.flush()
+    shutil.rmtree(bpy.app.tempdir, ignore_errors=True)
+    os._exit(status)
+
+
+@pytest.fixture
+def run_walker(tmp_path_factory):
+    """Run `python -m walker ARGS` in `cwd` with its own empty Blender user folder."""
+    env = dict(os.environ, BLENDER_USER_RESOURCES=str(tmp_path_factory.mktemp("user")))
+
+    def run(*args, cwd):
+        return subprocess.run([sys.executable, "-m", "walker", *map(str, args)], cwd=cwd,
+                              env=env, capture_output=True, text=True, timeout=120)
+
+    return run
+
+
+@pytest.fixture
+def one_armature_blend(tmp_path):
+    """`one.blend` in tmp_path: an armature "Rig" and a curve "Route"; `route=True` sets it as
+    the rig's Walker route."""
+
+    def make(route=False, name="one.blend"):
+        blender_setup.reset_scene()
+        rig = bpy.data.objects.new("Rig", bpy.data.armatures.new("Rig"))
+        curve = bpy.data.curves.new("Route", "CURVE")
+        curve.splines.new("BEZIER").bezier_points.add(1)
+        path = bpy.data.objects.new("Route", curve)
+        for obj in (rig, path):
+            bpy.context.scene.collection.objects.link(obj)
+        if route:
+            rig.walker.path = path
+        target = tmp_path / name
+        bpy.ops.wm.save_as_mainfile(filepath=str(target), copy=True)
+        blender_setup.reset_scene()
+        return target
+
+    return make
