@@ -108,11 +108,16 @@ def _bake_one(obj, path, args) -> bool:
               "(walker_addon.pipeline is missing)", file=sys.stderr)
         return False
     settings = obj.walker
+    route = path if path is not None else settings.path
+    if route is None:
+        print(f"walker: {obj.name}: no route (set its Walker route or use --path)",
+              file=sys.stderr)
+        return False
     scene = next(iter(obj.users_scene), bpy.context.scene)
     try:
         generate_walk(
             scene, obj,
-            path=path if path is not None else settings.path,
+            path=route,
             speed=args.speed if args.speed is not None else settings.speed,
             frame_start=args.frame_start if args.frame_start is not None else settings.frame_start,
             replace_action=args.replace_action,

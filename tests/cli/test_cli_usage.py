@@ -224,3 +224,11 @@ def test_unknown_path_curve(cli, loaded, fake_pipeline, capsys):
     assert cli.main(["bake", "--path", "Nowhere"], blend_loaded=True) == 1
     assert capsys.readouterr().err == "walker: no curve object named 'Nowhere'\n"
     assert fake_pipeline.calls == []
+
+
+def test_armature_without_a_route(cli, one_armature_blend, fake_pipeline, capsys):
+    bpy.ops.wm.open_mainfile(filepath=str(one_armature_blend(route=False)))
+    assert cli.main(["bake", "--armature", "Rig"], blend_loaded=True) == 1
+    assert capsys.readouterr().err == "walker: Rig: no route (set its Walker route or use --path)\n"
+    assert fake_pipeline.calls == []
+    blender_setup.reset_scene()
