@@ -1,0 +1,162 @@
+"""Loads and validates Walker's data files: the settings table, styles, motion profiles, bone maps.
+
+Presets are data only (TOML or JSON, parsed, never executed). Every problem raises PresetError
+naming the file and, where there is one, the bad key.
+"""
+from __future__ import annotations
+
+import json
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+KINDS = {"length", "angle", "factor", "number"}
+GROUPS = ("gait", "middle", "low")
+
+
+class PresetError(ValueError):
+    """A malformed preset or data file."""
+
+
+@dataclass(frozen=True)
+class Parameter:
+    name: str
+    label: str
+    group: str
+    kind: str
+    default: float
+    min: float
+    max: float
+    description: str
+
+
+def _read_toml(path: Path) -> dict:
+    try:
+        with open(path, "rb") as fh:
+            return tomllib.load(fh)
+    except FileNotFoundError:
+        raise PresetError(f"{path}: no such file") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
+        raise PresetError(f"{path}: not valid TOML ({err})") from None
+    except OSError as err:
+        raise PresetError(f"{path}: cannot be read ({err.strerror})") from None
+
+
+_PARAMETERS: dict | None = None
+
+
+def parameters() -> dict[str, Parameter]:
+    """The settings table (presets/parameters.toml), in file order."""
+    global _PARAMETERS
+    if _PARAMETERS is None:
+        path = HERE / "parameters.toml"
+        table = {}
+        for name, row in _read_toml(path).items():
+            try:
+                p = Parameter(name, str(row["label"]), str(row["group"]), str(row["kind"]),
+                              float(row["default"]), float(row["min"]), float(row["max"]),
+                              str(row["description"]))
+            except (KeyError, TypeError, ValueError) as err:
+                raise PresetError(f"{path}: setting '{name}' is incomplete ({err})") from None
+            if p.kind not in KINDS or p.group not in GROUPS or not (p.min <= p.default <= p.max):
+                raise PresetError(f"{path}: setting '{name}' has a bad kind, group or range")
+            table[name] = p
+        _PARAMETERS = table
+    return _PARAMETERS
+
+
+@dataclass(frozen=True)
+class Style:
+    """A style preset: a name, a description and the settings it sets (and only those)."""
+
+    name: str
+    description: str
+    values: dict
+    path: Path
+
+
+def load_style(path) -> Style:
+    path = Path(path)
+    data = _read_toml(path)
+    table = parameters()
+    unknown = set(data) - {"name", "description", "values"}
+    if unknown:
+        raise PresetError(f"{path}: unknown key '{sorted(unknown)[0]}'")
+    values = data.get("values")
+    if not isinstance(values, dict) or not values:
+        raise PresetError(f"{path}: needs a [values] table with at least one setting")
+    checked = {}
+    for key, value in values.items():
+        if key not in table:
+            raise PresetError(f"{path}: unknown setting '{key}'")
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise PresetError(f"{path}: setting '{key}' must be a number, not {value!r}")
+        p = table[key]
+        if not (p.min <= value <= p.max):
+            raise PresetError(f"{path}: setting '{key}' = {value} is outside {p.min}..{p.max}")
+        checked[key] = float(value)
+    name = data.get("name", path.stem.replace("_", " ").title())
+    if not isinstance(name, str) or not name.strip():
+        raise PresetError(f"{path}: key 'name' must be a non-empty string")
+    return Style(name, str(data.get("description", "")), checked, path)
+
+
+def write_style(path, name: str, values: dict, description: str = "") -> Path:
+    """Write a user style preset (TOML) after validating it; atomically."""
+    table = parameters()
+    lines = [f"name = {json.dumps(name)}"]
+    if description:
+        lines.append(f"description = {json.dumps(description)}")
+    lines.append("")
+    lines.append("[values]")
+    for key, value in values.items():
+        if key not in table:
+            raise PresetError(f"{path}: unknown setting '{key}'")
+        lines.append(f"{key} = {float(value)!r}")
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    load_style(tmp)  # never leave a preset behind that would not load
+    tmp.replace(path)
+    return path
+
+
+def shipped_styles() -> list[Path]:
+    return sorted((HERE / "styles").glob("*.toml"))
+
+
+def load_profile(name: str) -> tuple[list, list]:
+    """(phase, displacement) of a generic displacement-time profile (paper Appendix A/B):
+    both from 0 to 1, displacement non-decreasing."""
+    path = HERE / "profiles" / f"{name}.json"
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+        phase, disp = [float(x) for x in data["phase"]], [float(x) for x in data["displacement"]]
+    except FileNotFoundError:
+        raise PresetError(f"{path}: no such profile") from None
+    except (ValueError, KeyError, TypeError) as err:
+        raise PresetError(f"{path}: malformed profile ({err})") from None
+    ok = (len(phase) == len(disp) >= 3 and phase[0] == 0 and phase[-1] == 1 and disp[0] == 0
+          and abs(disp[-1] - 1) < 1e-9 and all(b > a for a, b in zip(phase, phase[1:]))
+          and all(b >= a for a, b in zip(disp, disp[1:])))
+    if not ok:
+        raise PresetError(f"{path}: phase and displacement must both run 0 to 1, increasing")
+    return phase, disp
+
+
+def load_bonemap(name: str) -> dict:
+    """Canonical segment -> list of candidate bone names for a rig family."""
+    path = HERE / "bonemaps" / f"{name}.json"
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+        bones = {str(k): [str(n) for n in v] for k, v in data["bones"].items()}
+    except FileNotFoundError:
+        raise PresetError(f"{path}: no such bone map") from None
+    except (ValueError, KeyError, TypeError, AttributeError) as err:
+        raise PresetError(f"{path}: malformed bone map ({err})") from None
+    return bones
+
+
+def bonemap_names() -> list[str]:
+    return sorted(p.stem for p in (HERE / "bonemaps").glob("*.json"))
