@@ -1,0 +1,170 @@
+"""Vectorised rotations and rigid transforms (numpy only; every function takes leading batch axes).
+
+Body orientation convention: the travel frame has forward +x, left +y, up +z. A rig's rest space
+faces -Y with its left at +X, so `body_rotation(yaw, pitch, roll)` maps rest space to a body that
+faces heading `yaw` (radians, counter-clockwise from +X), with its forward axis pitched up by
+`pitch` and its left side raised by `roll`.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+REST_TO_TRAVEL = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])  # Rz(+90°)
+
+
+def rot_x(a):
+    a = np.asarray(a, float)
+    c, s = np.cos(a), np.sin(a)
+    m = np.zeros(a.shape + (3, 3))
+    m[..., 0, 0] = 1.0
+    m[..., 1, 1], m[..., 1, 2], m[..., 2, 1], m[..., 2, 2] = c, -s, s, c
+    return m
+
+
+def rot_y(a):
+    a = np.asarray(a, float)
+    c, s = np.cos(a), np.sin(a)
+    m = np.zeros(a.shape + (3, 3))
+    m[..., 1, 1] = 1.0
+    m[..., 0, 0], m[..., 0, 2], m[..., 2, 0], m[..., 2, 2] = c, s, -s, c
+    return m
+
+
+def rot_z(a):
+    a = np.asarray(a, float)
+    c, s = np.cos(a), np.sin(a)
+    m = np.zeros(a.shape + (3, 3))
+    m[..., 2, 2] = 1.0
+    m[..., 0, 0], m[..., 0, 1], m[..., 1, 0], m[..., 1, 1] = c, -s, s, c
+    return m
+
+
+def axis_angle(axis, angle):
+    """Rotation matrices about unit `axis` (..., 3) by `angle` (...) (Rodrigues)."""
+    axis = np.asarray(axis, float)
+    angle = np.asarray(angle, float)
+    x, y, z = axis[..., 0], axis[..., 1], axis[..., 2]
+    c, s = np.cos(angle), np.sin(angle)
+    t = 1.0 - c
+    m = np.empty(np.broadcast(x, angle).shape + (3, 3))
+    m[..., 0, 0], m[..., 0, 1], m[..., 0, 2] = t * x * x + c, t * x * y - s * z, t * x * z + s * y
+    m[..., 1, 0], m[..., 1, 1], m[..., 1, 2] = t * x * y + s * z, t * y * y + c, t * y * z - s * x
+    m[..., 2, 0], m[..., 2, 1], m[..., 2, 2] = t * x * z - s * y, t * y * z + s * x, t * z * z + c
+    return m
+
+
+def body_rotation(yaw, pitch=0.0, roll=0.0):
+    """Rest space -> world for a body heading `yaw`, forward axis pitched up by `pitch`, left side
+    raised by `roll` (all radians, broadcast together)."""
+    yaw, pitch, roll = np.broadcast_arrays(np.asarray(yaw, float), np.asarray(pitch, float),
+                                           np.asarray(roll, float))
+    return rot_z(yaw) @ rot_y(-pitch) @ rot_x(roll) @ REST_TO_TRAVEL
+
+
+def surface_angles(normal, yaw):
+    """(pitch, roll) of a body heading `yaw` standing on a plane with unit `normal`, so that
+    `body_rotation(yaw, pitch, roll)` maps the rest up axis onto `normal`."""
+    n = np.asarray(normal, float)
+    c, s = np.cos(yaw), np.sin(yaw)
+    nx = c * n[..., 0] + s * n[..., 1]  # normal in the heading frame
+    ny = -s * n[..., 0] + c * n[..., 1]
+    nz = n[..., 2]
+    roll = np.arcsin(np.clip(-ny, -1.0, 1.0))
+    pitch = np.arctan2(-nx, nz)
+    return pitch, roll
+
+
+def normalize(v, axis=-1):
+    v = np.asarray(v, float)
+    n = np.linalg.norm(v, axis=axis, keepdims=True)
+    return v / np.where(n > 1e-12, n, 1.0)
+
+
+def rotation_between(a, b):
+    """Smallest rotation taking unit vectors `a` onto `b` (..., 3) -> (..., 3, 3)."""
+    a, b = normalize(a), normalize(b)
+    axis = np.cross(a, b)
+    s = np.linalg.norm(axis, axis=-1)
+    c = np.sum(a * b, axis=-1)
+    # for opposite vectors pick any perpendicular axis
+    fallback = np.cross(a, np.array([1.0, 0.0, 0.0]))
+    small = np.linalg.norm(fallback, axis=-1, keepdims=True) < 1e-6
+    fallback = np.where(small, np.cross(a, np.array([0.0, 1.0, 0.0])), fallback)
+    axis = np.where((s < 1e-9)[..., None], fallback, axis)
+    return axis_angle(normalize(axis), np.arctan2(s, c))
+
+
+def rigid(rotation, translation):
+    """4x4 transforms from (..., 3, 3) rotations and (..., 3) translations."""
+    rotation = np.asarray(rotation, float)
+    translation = np.asarray(translation, float)
+    shape = np.broadcast_shapes(rotation.shape[:-2], translation.shape[:-1])
+    m = np.zeros(shape + (4, 4))
+    m[..., :3, :3] = rotation
+    m[..., :3, 3] = translation
+    m[..., 3, 3] = 1.0
+    return m
+
+
+def about_point(rotation, rest_point, world_point):
+    """Rigid transform that rotates by `rotation` and carries `rest_point` onto `world_point`."""
+    rotation = np.asarray(rotation, float)
+    return rigid(rotation, np.asarray(world_point) - np.einsum("...ij,...j->...i", rotation, rest_point))
+
+
+def apply(transform, points):
+    """Apply (..., 4, 4) transforms to (..., 3) points."""
+    transform = np.asarray(transform)
+    return np.einsum("...ij,...j->...i", transform[..., :3, :3], points) + transform[..., :3, 3]
+
+
+def invert_rigid(transform):
+    r = np.swapaxes(transform[..., :3, :3], -1, -2)
+    return rigid(r, -np.einsum("...ij,...j->...i", r, transform[..., :3, 3]))
+
+
+def quaternion_from_matrix(m):
+    """(..., 3, 3) rotation matrices -> (..., 4) unit quaternions (w, x, y, z), w >= 0."""
+    m = np.asarray(m, float)
+    trace = m[..., 0, 0] + m[..., 1, 1] + m[..., 2, 2]
+    candidates = np.stack([
+        1.0 + trace,
+        1.0 + m[..., 0, 0] - m[..., 1, 1] - m[..., 2, 2],
+        1.0 - m[..., 0, 0] + m[..., 1, 1] - m[..., 2, 2],
+        1.0 - m[..., 0, 0] - m[..., 1, 1] + m[..., 2, 2],
+    ], axis=-1)
+    best = np.argmax(candidates, axis=-1)
+    r = np.sqrt(np.maximum(np.take_along_axis(candidates, best[..., None], -1)[..., 0], 1e-300))
+    h = 0.5 / r
+    # one branch per largest component (Shepperd's method: no division by a small number)
+    q0 = np.stack([0.5 * r, (m[..., 2, 1] - m[..., 1, 2]) * h, (m[..., 0, 2] - m[..., 2, 0]) * h,
+                   (m[..., 1, 0] - m[..., 0, 1]) * h], -1)
+    q1 = np.stack([(m[..., 2, 1] - m[..., 1, 2]) * h, 0.5 * r, (m[..., 0, 1] + m[..., 1, 0]) * h,
+                   (m[..., 0, 2] + m[..., 2, 0]) * h], -1)
+    q2 = np.stack([(m[..., 0, 2] - m[..., 2, 0]) * h, (m[..., 0, 1] + m[..., 1, 0]) * h, 0.5 * r,
+                   (m[..., 1, 2] + m[..., 2, 1]) * h], -1)
+    q3 = np.stack([(m[..., 1, 0] - m[..., 0, 1]) * h, (m[..., 0, 2] + m[..., 2, 0]) * h,
+                   (m[..., 1, 2] + m[..., 2, 1]) * h, 0.5 * r], -1)
+    q = np.select([best[..., None] == k for k in range(4)], [q0, q1, q2, q3])
+    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    return np.where(q[..., :1] < 0, -q, q)
+
+
+def continuous_quaternions(q, axis=0):
+    """Flip signs along `axis` so consecutive quaternions lie in the same hemisphere (no keyframe
+    interpolation the long way round)."""
+    q = np.moveaxis(np.array(q, float), axis, 0)
+    for i in range(1, len(q)):
+        flip = np.sum(q[i] * q[i - 1], axis=-1) < 0
+        q[i][flip] *= -1.0
+    return np.moveaxis(q, 0, axis)
+
+
+def rotation_angle(m):
+    """Angle (radians) of rotation matrices (..., 3, 3)."""
+    tr = m[..., 0, 0] + m[..., 1, 1] + m[..., 2, 2]
+    return np.arccos(np.clip(0.5 * (tr - 1.0), -1.0, 1.0))
+
+
+def wrap_angle(a):
+    return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
