@@ -1,0 +1,51 @@
+"""The result of a synthesis: per frame, rest -> world transforms of the 18 canonical segments,
+contact flags, and the plan they came from."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .planner import Plan
+from .skeleton import SEGMENT_INDEX, SEGMENTS, RigGeometry
+from .transforms import apply
+
+
+@dataclass
+class Motion:
+    fps: float
+    times: np.ndarray  # (F,) seconds from the walk's start
+    transforms: np.ndarray  # (F, 18, 4, 4): world point = T @ rest point (metres)
+    plan: Plan
+    rig: RigGeometry
+    heel_down: np.ndarray  # (F, 2) the heel is planted (left, right)
+    ball_down: np.ndarray  # (F, 2) the ball / toe is planted
+    diagnostics: dict = field(default_factory=dict)
+
+    @property
+    def frames(self) -> int:
+        return len(self.times)
+
+    def segment(self, name: str) -> np.ndarray:
+        return self.transforms[:, SEGMENT_INDEX[name]]
+
+    def point(self, segment: str, rest_point) -> np.ndarray:
+        """World trajectory (F, 3) of a point attached to a segment, given in rest space."""
+        return apply(self.segment(segment), np.asarray(rest_point, float))
+
+    def joint(self, kind: str, side: str) -> np.ndarray:
+        """World trajectory of a rig joint ('hip', 'knee', 'ankle', 'heel', 'ball', 'toe', ...)."""
+        owner = {"hip": "thigh", "knee": "shin", "ankle": "foot", "heel": "foot", "ball": "toe",
+                 "toe": "toe", "shoulder": "upper_arm", "elbow": "forearm", "wrist": "forearm"}[kind]
+        return self.point(f"{owner}.{side}", self.rig.joint(kind, side))
+
+    def sole(self, side: str) -> dict:
+        """World heel, ball (contact under the MTP joint) and toe tip trajectories."""
+        pts = self.rig.sole_points(side)
+        return {"heel": self.point(f"foot.{side}", pts["heel"]),
+                "ball": self.point(f"toe.{side}", pts["ball"]),
+                "toe": self.point(f"toe.{side}", pts["toe"])}
+
+    @property
+    def segments(self):
+        return SEGMENTS
