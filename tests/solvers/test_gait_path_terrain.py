@@ -1,0 +1,81 @@
+"""Gait parameters (eq. 1, 2), the route, and the terrain samplers."""
+import math
+
+import numpy as np
+import pytest
+
+from walker.solvers.errors import WalkerError
+from walker.solvers.gait import eq1_step_length, gait_parameters
+from walker.solvers.path import Path
+from walker.solvers.terrain import MeshTerrain, Stairs, stairs_triangles
+
+
+def test_eq1_and_eq2_at_free_speed():
+    g = gait_parameters(80 / 60, 1.75)  # 80 m/min, DESIGN's worked example
+    assert g.step_length == pytest.approx(0.748, abs=0.001)
+    assert g.cadence == pytest.approx(107, abs=0.5)
+    assert g.step_length * g.step_frequency * 60 == pytest.approx(80, rel=1e-9)  # eq. 2
+    assert 0.18 <= g.double_support <= 0.22
+
+
+def test_slower_walking_has_more_double_support():
+    assert gait_parameters(0.8, 1.75).double_support > gait_parameters(1.6, 1.75).double_support
+
+
+def test_overrides_win_and_stay_consistent():
+    g = gait_parameters(1.33, 1.75, step_length=0.6)
+    assert g.step_length == 0.6 and g.step_frequency == pytest.approx(1.33 / 0.6)
+    g = gait_parameters(1.33, 1.75, step_length=0.6, step_frequency=2.0)
+    assert g.speed == pytest.approx(1.2)
+    g = gait_parameters(1.33, 1.75, double_support=0.3, step_width=0.2, toe_out_deg=10)
+    assert g.double_support == pytest.approx(0.3) and g.step_width == 0.2
+    assert g.toe_out == pytest.approx(math.radians(10))
+
+
+@pytest.mark.parametrize("speed", [0.0, -1.0, 5.0, float("nan")])
+def test_absurd_speeds_are_refused(speed):
+    with pytest.raises(WalkerError, match="speed"):
+        gait_parameters(speed, 1.75)
+
+
+@pytest.mark.parametrize("points, message", [
+    (np.zeros((0, 3)), "no points"),
+    (np.array([[1.0, 2.0, 0.0]]), "one point"),
+    (np.array([[1.0, 2.0, 0.0], [1.0, 2.0, 0.5]]), "one point"),  # only z differs: no length
+    (np.array([[0.0, 0.0, 0.0], [0.01, 0.0, 0.0]]), "too short"),
+    (np.array([[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.5, 0.0, 0.0]]), "doubles back"),
+])
+def test_bad_routes_are_refused(points, message):
+    with pytest.raises(WalkerError, match=message):
+        Path(points)
+
+
+def test_route_is_arc_length_parametrised_and_projected():
+    a = np.linspace(0, np.pi, 400)
+    p = Path(np.stack([np.cos(a), np.sin(a), 3 * a], 1))  # a helix: z is ignored
+    assert p.length == pytest.approx(np.pi, rel=1e-4)
+    assert np.allclose(p.point(p.length / 2), [0.0, 1.0], atol=1e-3)
+    assert np.allclose(p.tangent(p.length / 2), [-1.0, 0.0], atol=1e-2)
+    assert p.distance(np.array([[0.0, 0.5]]))[0] == pytest.approx(0.5, abs=1e-3)
+
+
+def test_mesh_terrain_matches_analytic_stairs_exactly():
+    mesh = MeshTerrain(stairs_triangles(rise=0.17, tread=0.28, steps=4, width=1.5))
+    analytic = Stairs(0.17, 0.28, 4, width=1.5)
+    rng = np.random.default_rng(3)
+    q = np.stack([rng.uniform(-1.9, 5.9, 20000), rng.uniform(-0.74, 0.74, 20000)], 1)
+    assert np.nanmax(np.abs(mesh.height(q) - analytic.height(q))) < 1e-9
+    # the nosing stays sharp: 1 mm either side of a riser
+    assert mesh.height(np.array([[0.279, 0.0], [0.281, 0.0]])).tolist() == pytest.approx([0.17, 0.34])
+    assert np.isnan(mesh.height(np.array([[0.0, 5.0]])))[0]  # no ground off the mesh
+    assert np.allclose(mesh.normal(np.array([[0.1, 0.0]])), [0, 0, 1])
+    # overhead geometry (a lintel at 2.1 m over the floor) is not ground when asked for below it
+    lintel = np.array([[(-1.5, -1, 2.1), (-0.5, -1, 2.1), (-0.5, 1, 2.1)]])
+    roofed = MeshTerrain(np.concatenate([stairs_triangles(width=1.5), lintel]))
+    q = np.array([[-0.8, 0.0]])
+    assert roofed.height(q)[0] == pytest.approx(2.1)
+    assert roofed.height(q, below=np.array([1.0]))[0] == pytest.approx(0.0)
+
+
+def test_step_length_helper_is_eq1():
+    assert eq1_step_length(1.0, 1.6) == pytest.approx(math.sqrt(0.004 * 60 * 1.6))

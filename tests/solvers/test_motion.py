@@ -1,0 +1,97 @@
+"""The synthesised walk meets DESIGN.md's "Quality, measured" targets, on every scene, on two
+rigs of different build (measured from the motion's segment transforms)."""
+import numpy as np
+import pytest
+
+from scenes import LEVEL, SCENES, straight
+from walker.solvers import metrics as M
+from walker.solvers.gait import eq1_step_length
+from walker.solvers.ik import LegRest
+from walker.solvers.synthesize import Walker, WalkRequest
+from walker.solvers.terrain import Flat
+
+_CACHE = {}
+
+
+def walk(rig, scene):
+    key = (id(rig), scene)
+    if key not in _CACHE:
+        path, terrain = SCENES[scene]
+        _CACHE[key] = (Walker().synthesize(WalkRequest(path, terrain, rig)), terrain)
+    return _CACHE[key]
+
+
+@pytest.fixture(scope="module")
+def rigs():
+    from conftest import RIGS
+
+    return {name: make() for name, make in RIGS.items()}
+
+
+@pytest.mark.parametrize("scene", sorted(SCENES))
+@pytest.mark.parametrize("rig_name", ["walker_human", "stylised"])
+def test_feet_stay_planted_and_above_ground(rigs, rig_name, scene):
+    rig = rigs[rig_name]
+    m, terrain = walk(rig, scene)
+    assert M.planted_drift(m.transforms, rig, m.plan, m.times) < 0.001  # < 1 mm
+    assert M.penetration(m.transforms, rig, terrain) <= 0.002  # never more than 2 mm
+    assert M.route_distance(m.transforms, rig, m.plan.path).max() <= 0.05
+
+
+@pytest.mark.parametrize("scene", sorted(SCENES))
+def test_no_pops(rigs, scene):
+    for rig in rigs.values():
+        m, _ = walk(rig, scene)
+        sm = M.smoothness(m.transforms)
+        limit_step, limit_jump = (30.0, 25.0) if scene in LEVEL else (40.0, 40.0)
+        assert sm["max_step"] <= limit_step, f"a joint turns {sm['max_step']:.0f}° in one frame"
+        assert sm["max_jump"] <= limit_jump, f"a joint's rate jumps {sm['max_jump']:.0f}° per frame"
+
+
+@pytest.mark.parametrize("scene", LEVEL)
+def test_swing_toe_clearance_on_level_ground(rigs, scene):
+    for rig in rigs.values():
+        m, terrain = walk(rig, scene)
+        clearance = M.swing_clearances(m.transforms, rig, m.plan, m.times, terrain)[1:-1]
+        assert clearance.min() >= 0.01 - 0.001 and clearance.max() <= 0.03
+
+
+def test_step_length_from_the_motion_matches_eq1(rigs):
+    rig = rigs["walker_human"]
+    m, _ = walk(rig, "flat")
+    heel = M.sole_tracks(m.transforms, rig)
+    # where each heel is planted, along the route
+    steps = []
+    for k in range(2, len(m.plan) - 2):
+        frame = np.searchsorted(m.times, m.plan.foot_flat[k] + 0.01)
+        side = "LR"[m.plan.side[k]]
+        steps.append(m.plan.path.project(heel[side]["heel"][frame:frame + 1, :2])[0][0])
+    lengths = np.diff(steps)[1:-2]
+    expected = eq1_step_length(1.33, rig.height)
+    assert np.all(np.abs(lengths / expected - 1) < 0.03)
+
+
+@pytest.mark.parametrize("rig_name", ["walker_human", "stylised"])
+def test_joint_ranges_in_level_walking(rigs, rig_name):
+    rig = rigs[rig_name]
+    m, _ = walk(rig, "flat")
+    steady = (m.times > 2.0) & (m.times < m.times[-1] - 2.0)
+    angles = M.joint_angles(m.transforms, rig)
+    for side in "LR":
+        knee, hip = angles[side]["knee"][steady], angles[side]["hip"][steady]
+        assert 55.0 <= knee.max() <= 70.0  # peak knee flexion in swing
+        rest_bend = np.degrees(LegRest.of(rig, side).knee_rest)
+        assert knee.min() >= -rest_bend - 0.5  # never straighter than a straight leg
+        # normative hip range is about -10..+35 (gait-lab pelvis frame); Walker's rest-relative
+        # hip measure reaches further into extension at toe-off (see README, "Quality")
+        assert -32.0 <= hip.min() <= -5.0 and 30.0 <= hip.max() <= 45.0
+
+
+def test_speed_changes_cadence_and_step_as_eq1_says():
+    from walker.solvers.skeleton import RigGeometry
+
+    rig = RigGeometry.walker_human(1.75)
+    slow = Walker().synthesize(WalkRequest(straight(10.0), Flat(), rig, speed=1.0))
+    fast = Walker().synthesize(WalkRequest(straight(10.0), Flat(), rig, speed=1.6))
+    assert fast.plan.gait.step_length > slow.plan.gait.step_length
+    assert fast.times[-1] < slow.times[-1]
