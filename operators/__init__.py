@@ -2,9 +2,10 @@
 bake and report. Every operator supports undo and reports errors instead of raising."""
 import bpy
 
-from . import add_rig
+from . import add_rig, footprints, generate, modules, presets
 
-CLASSES = (*add_rig.CLASSES,)
+CLASSES = (*add_rig.CLASSES, *generate.CLASSES, *footprints.CLASSES, *presets.CLASSES,
+           *modules.CLASSES)
 
 
 def register():

@@ -315,6 +315,41 @@ def plan_footprints(path: Path, terrain, gait: GaitParams, rig: RigGeometry,
     return _assemble(prints, sv, gait, foot, path, opts, lateral, stand_lateral, problems)
 
 
+def plan_from_footprints(path: Path, terrain, gait: GaitParams, rig: RigGeometry, sides, xy, headings,
+                         opts: PlanOptions = PlanOptions()) -> Plan:
+    """A plan through footprints the user placed (edited footprint empties): heights and surface
+    frames from the terrain, timings as for planned ones. Footprints that straddle an edge or
+    have no ground are reported like planned ones, with where they are."""
+    sides = np.asarray(sides, int)
+    xy = np.asarray(xy, float).reshape(-1, 2)
+    headings = np.asarray(headings, float)
+    n = len(sides)
+    if n < 4:
+        raise WalkerError("edited footprints: at least the two standing start and two standing "
+                          "end footprints are needed")
+    if np.any(sides[1:] == sides[:-1]):
+        k = int(np.nonzero(sides[1:] == sides[:-1])[0][0]) + 1
+        raise WalkerError(f"edited footprints: footprint {k} is on the same foot as the one before; "
+                          "feet must alternate")
+    foot = FootGeometry.from_rig(rig)
+    sv = _Surveyor(path, terrain, foot, opts, 0.5 * gait.step_width, gait.toe_out)
+    fit = sv._fit(xy, headings)
+    s, _ = path.project(xy)
+    problems = []
+    for k in np.nonzero(~(fit["ok"] | fit["overhang"]))[0]:
+        what = "has no ground under it" if not fit["ground"][k] else "straddles an edge or is too steep"
+        problems.append(_problem(sv, "edge", float(s[k]), f"edited footprint {k} {what}"))
+    ip = sv.index(s + foot.ball)
+    crossed = (np.diff(sv.up[ip]) + np.diff(sv.down[ip])) > 0
+    edge = np.zeros(n, bool)
+    edge[1:] |= crossed
+    edge[:-1] |= crossed
+    return Plan(side=sides, s=np.maximum.accumulate(s), position=np.column_stack([xy, fit["z"]]),
+                heading=headings, normal=fit["normal"], stairs=edge,
+                **contact_timings(n, gait, edge, opts, complete=True),
+                gait=gait, foot=foot, path=path, problems=problems)
+
+
 def _stand(sv: _Surveyor, lateral, toe_out, s, direction, reach, sides=(LEFT, RIGHT)):
     """First route position from `s` in `direction` within `reach` where the given feet can stand
     at `lateral` from the route."""

@@ -1,0 +1,57 @@
+"""Edit Footprints / Clear Footprints: the plan as empties the user can move and turn."""
+import bpy
+
+from ..solvers.errors import WalkerError
+
+
+class WALKER_OT_edit_footprints(bpy.types.Operator):
+    """Turn the planned footprints into empties you can move and rotate; Generate then walks
+    through them"""
+
+    bl_idname = "walker.edit_footprints"
+    bl_label = "Edit Footprints"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        obj = context.active_object
+        return obj is not None and obj.type == "ARMATURE"
+
+    def execute(self, context):
+        from ..walker_addon import footprints, pipeline
+
+        obj = context.active_object
+        try:
+            obj.walker.footprints = None  # plan afresh, not from the old empties
+            plan = pipeline.plan_walk(context.scene, obj)
+        except WalkerError as err:
+            self.report({"ERROR"}, str(err))
+            return {"CANCELLED"}
+        if plan.problems:
+            self.report({"ERROR"}, plan.problems[0].message)
+            return {"CANCELLED"}
+        coll = footprints.make_empties(context, obj, plan)
+        self.report({"INFO"}, f"{len(coll.objects)} footprints in '{coll.name}': move or rotate them, then Generate")
+        return {"FINISHED"}
+
+
+class WALKER_OT_clear_footprints(bpy.types.Operator):
+    """Delete the footprint empties; the walk follows the planner again"""
+
+    bl_idname = "walker.clear_footprints"
+    bl_label = "Clear Footprints"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        obj = context.active_object
+        return obj is not None and obj.type == "ARMATURE" and obj.walker.footprints is not None
+
+    def execute(self, context):
+        from ..walker_addon import footprints
+
+        footprints.remove_empties(context.active_object)
+        return {"FINISHED"}
+
+
+CLASSES = (WALKER_OT_edit_footprints, WALKER_OT_clear_footprints)

@@ -1,0 +1,161 @@
+"""Bake a Motion onto an armature: one Action, keys written with keyframe_points.add + foreach_set.
+
+The engine gives, per frame and canonical segment, T: canonical rest space (metres, facing -Y)
+-> world. A bone's armature-space deformation is D = Obj⁻¹ · T · G, with G = s·C taking its
+armature rest space to the canonical one; its pose basis is Rest⁻¹ · D_parent⁻¹ · D · Rest. Bones
+without a segment follow their nearest mapped ancestor (identity basis), so any hierarchy works,
+and the object's own transform is compensated, never changed. Root motion lands on the pelvis.
+
+Blender 4.4+ stores keys in an action slot's channelbag (5.0 removed Action.fcurves); 4.2 has
+only the legacy Action.fcurves. `_fcurves` handles both.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+import bpy
+
+from ..solvers.errors import WalkerError
+from ..solvers.motion import Motion
+from ..solvers.skeleton import SEGMENTS
+from ..solvers.transforms import continuous_quaternions, quaternion_from_matrix
+
+WALKER_TAG = "walker_generated"  # custom property on actions Walker made (safe to replace)
+_LINEAR = 1  # Keyframe.interpolation enum value of 'LINEAR'
+
+
+def walk_action_name(obj) -> str:
+    return f"{obj.name}Walk"
+
+
+def pose_bases(armature, motion: Motion, mapping: dict, C: np.ndarray, s: float):
+    """(bone names, (F, B, 4, 4) pose basis matrices) for every bone of the armature."""
+    bones = list(armature.data.bones)
+    names = [b.name for b in bones]
+    rest = np.array([np.array(b.matrix_local) for b in bones])  # (B, 4, 4), armature space
+    obj_inv = np.linalg.inv(np.array(armature.matrix_world))
+    G = np.eye(4)
+    G[:3, :3] = s * C
+    seg_of = {bone: seg for seg, bone in mapping.items()}
+    T = motion.transforms  # (F, 18, 4, 4)
+    D_seg = obj_inv @ T @ G  # (F, 18, 4, 4) armature-space deformation of each segment
+    F = len(T)
+    D = np.empty((F, len(bones), 4, 4))
+    index = {n: i for i, n in enumerate(names)}
+    for i, b in enumerate(bones):  # bones are listed parents first
+        if b.name in seg_of:
+            D[:, i] = D_seg[:, SEGMENTS.index(seg_of[b.name])]
+        elif b.parent is not None:
+            D[:, i] = D[:, index[b.parent.name]]
+        else:
+            D[:, i] = np.eye(4)
+    rest_inv = np.linalg.inv(rest)
+    parent = np.array([index[b.parent.name] if b.parent else -1 for b in bones])
+    D_parent = np.where((parent >= 0)[None, :, None, None], D[:, np.maximum(parent, 0)], np.eye(4))
+    basis = rest_inv[None] @ np.linalg.inv(D_parent) @ D @ rest[None]
+    return names, basis
+
+
+def bake_motion(armature, motion: Motion, mapping: dict, C, s, frame_start: int,
+                replace_action: bool = False):
+    """Write the motion as the armature's walk action; return the action.
+
+    A walk action Walker made before is reused (its keys replaced); an action of the user's is
+    never overwritten: without `replace_action` this is an error, with it the user's action is
+    kept (fake user) and a new walk action assigned.
+    """
+    anim = armature.animation_data or armature.animation_data_create()
+    current = anim.action
+    if current is not None and not current.get(WALKER_TAG):
+        if not replace_action:
+            raise WalkerError(f"'{armature.name}' already plays the action '{current.name}', which "
+                              "Walker did not make; allow replacing it (it is kept) or clear it")
+        current.use_fake_user = True
+        current = None
+    action = current if current is not None else _walk_action(armature)
+    names, basis = pose_bases(armature, motion, mapping, C, s)
+    frames = frame_start + np.arange(motion.frames, dtype=np.float64)
+    fcurves, new_fcurve = _fcurves(action, armature)
+    fcurves.clear()
+    pose = armature.pose.bones
+    for j, name in enumerate(names):
+        m = basis[:, j]
+        loc = m[:, :3, 3]
+        rot = m[:, :3, :3]
+        moves = np.abs(loc).max() > 1e-7 or name == mapping["pelvis"]
+        turns = name in mapping.values() or np.abs(rot - np.eye(3)).max() > 1e-7
+        if not (moves or turns):
+            continue
+        group = name
+        if moves:
+            _write(new_fcurve, f'pose.bones["{name}"].location', loc, frames, group)
+        if turns:
+            mode = pose[name].rotation_mode
+            if mode == "QUATERNION":
+                q = continuous_quaternions(quaternion_from_matrix(rot))
+                _write(new_fcurve, f'pose.bones["{name}"].rotation_quaternion', q, frames, group)
+            elif mode == "AXIS_ANGLE":
+                pose[name].rotation_mode = "QUATERNION"  # axis-angle keys interpolate badly
+                q = continuous_quaternions(quaternion_from_matrix(rot))
+                _write(new_fcurve, f'pose.bones["{name}"].rotation_quaternion', q, frames, group)
+            else:
+                e = euler_from_matrix(rot, mode)
+                _write(new_fcurve, f'pose.bones["{name}"].rotation_euler', e, frames, group)
+    action[WALKER_TAG] = True
+    action.use_fake_user = False
+    anim.action = action
+    if hasattr(anim, "action_slot") and getattr(action, "slots", None):
+        anim.action_slot = action.slots[0]
+    return action
+
+
+def _walk_action(armature):
+    name = walk_action_name(armature)
+    old = bpy.data.actions.get(name)
+    if old is not None and old.get(WALKER_TAG) and old.users == 0:
+        return old
+    action = bpy.data.actions.new(name)
+    action[WALKER_TAG] = True
+    return action
+
+
+def _fcurves(action, obj):
+    """The action's F-Curve collection and a function making one F-Curve in a bone's group, on
+    Blender 4.2 (Action.fcurves) and 4.4+/5.0 (a slot's channelbag) alike."""
+    if hasattr(action, "slots") and hasattr(action, "layers"):
+        slot = action.slots[0] if len(action.slots) else action.slots.new(id_type="OBJECT", name=obj.name)
+        layer = action.layers[0] if len(action.layers) else action.layers.new("Walk")
+        strip = layer.strips[0] if len(layer.strips) else layer.strips.new(type="KEYFRAME")
+        bag = strip.channelbag(slot, ensure=True)
+        return bag.fcurves, lambda path, index, group: bag.fcurves.new(path, index=index, group_name=group)
+    return action.fcurves, lambda path, index, group: action.fcurves.new(path, index=index, action_group=group)
+
+
+def _write(new_fcurve, data_path, values, frames, group):
+    """One F-Curve per component, all keys at once (linear: the samples are every frame)."""
+    n = len(frames)
+    for index in range(values.shape[1]):
+        fc = new_fcurve(data_path, index, group)
+        fc.keyframe_points.add(n)
+        co = np.empty(2 * n, np.float64)
+        co[0::2], co[1::2] = frames, values[:, index]
+        fc.keyframe_points.foreach_set("co", co)
+        fc.keyframe_points.foreach_set("interpolation", np.full(n, _LINEAR, np.int32))
+        fc.update()
+
+
+_AXES = {"X": 0, "Y": 1, "Z": 2}
+
+
+def euler_from_matrix(m, order: str) -> np.ndarray:
+    """(F, 3, 3) rotations -> (F, 3) Euler angles (x, y, z) for Blender's rotation order, unwrapped
+    over frames so keys never jump by 2π."""
+    i, j, k = (_AXES[a] for a in order)
+    parity = 1.0 if (i, j, k) in ((0, 1, 2), (1, 2, 0), (2, 0, 1)) else -1.0
+    # Blender's 'XYZ' applies X first: R = Rz·Ry·Rx; angle about the first axis is innermost
+    a_j = np.arcsin(np.clip(-parity * m[:, k, i], -1.0, 1.0))
+    a_i = np.arctan2(parity * m[:, k, j], m[:, k, k])
+    a_k = np.arctan2(parity * m[:, j, i], m[:, i, i])
+    out = np.empty((len(m), 3))
+    out[:, i], out[:, j], out[:, k] = a_i, a_j, a_k
+    return np.unwrap(out, axis=0)

@@ -1,0 +1,117 @@
+"""The N-panel (sidebar tab "Walker"): route, speed, terrain, the sliders of each level, Generate."""
+import bpy
+
+from ..presets.loader import parameters
+
+
+def _armature(context):
+    obj = context.active_object
+    return obj if obj is not None and obj.type == "ARMATURE" else None
+
+
+class _WalkerPanel:
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "Walker"
+
+    @classmethod
+    def poll(cls, context):
+        return _armature(context) is not None
+
+
+class WALKER_PT_main(_WalkerPanel, bpy.types.Panel):
+    bl_label = "Walker"
+
+    def draw_header_preset(self, context):
+        if hasattr(bpy.types, "WALKER_MT_presets"):
+            self.layout.menu("WALKER_MT_presets", text="", icon="PRESET")
+
+    def draw(self, context):
+        layout = self.layout
+        obj = _armature(context)
+        st = obj.walker
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        col = layout.column()
+        col.prop(st, "path")
+        col.prop(st, "terrain")
+        col.prop(st, "speed")
+        col.prop(st, "frame_start")
+        col.prop(st, "body_height")
+        col.prop(st, "bone_map")
+        col.prop(st, "set_frame_range")
+        row = layout.row(align=True)
+        row.scale_y = 1.4
+        row.operator("walker.generate", icon="ARMATURE_DATA")
+        row.prop(st, "live", toggle=True, icon="PLAY")
+        row = layout.row(align=True)
+        row.operator("walker.plan_footprints", icon="MOD_DASH")
+        row.prop(st, "show_plan", text="", icon="HIDE_OFF" if st.show_plan else "HIDE_ON")
+        if not st.path:
+            layout.label(text="Choose a curve as the route", icon="INFO")
+        if st.status:
+            box = layout.box()
+            for i, line in enumerate(_wrap(st.status, 44)):
+                icon = ("ERROR" if st.status_error else "CHECKMARK") if i == 0 else "BLANK1"
+                box.label(text=line, icon=icon)
+
+
+def _wrap(text, width):
+    words, lines, line = text.split(), [], ""
+    for w in words:
+        if len(line) + len(w) + 1 > width and line:
+            lines.append(line)
+            line = w
+        else:
+            line = f"{line} {w}".strip()
+    return lines + ([line] if line else [])
+
+
+def _group_panel(idname, label, group, parent="WALKER_PT_main"):
+    def draw(self, context):
+        st = _armature(context).walker
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        col = layout.column(align=True)
+        for name, p in parameters().items():
+            if p.group == group:
+                col.prop(st, name)
+
+    return type(idname, (_WalkerPanel, bpy.types.Panel), {
+        "bl_label": label, "bl_parent_id": parent, "bl_options": {"DEFAULT_CLOSED"}, "draw": draw,
+        "__doc__": f"Walker: {label}"})
+
+
+WALKER_PT_gait = _group_panel("WALKER_PT_gait", "Steps (§4)", "gait")
+WALKER_PT_lower = _group_panel("WALKER_PT_lower", "Lower Body (§5)", "middle")
+WALKER_PT_style = _group_panel("WALKER_PT_style", "Style (§6)", "low")
+
+
+class WALKER_PT_footprints(_WalkerPanel, bpy.types.Panel):
+    bl_label = "Footprints"
+    bl_parent_id = "WALKER_PT_main"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context):
+        st = _armature(context).walker
+        layout = self.layout
+        row = layout.row(align=True)
+        row.operator("walker.edit_footprints", icon="EMPTY_SINGLE_ARROW")
+        row.operator("walker.clear_footprints", text="", icon="X")
+        if st.footprints is not None:
+            layout.label(text=f"Walking through '{st.footprints.name}'", icon="INFO")
+
+
+CLASSES = (WALKER_PT_main, WALKER_PT_gait, WALKER_PT_lower, WALKER_PT_style, WALKER_PT_footprints)
+
+
+def register():
+    for cls in CLASSES:
+        bpy.utils.register_class(cls)
+
+
+def unregister():
+    for cls in reversed(CLASSES):
+        if cls.is_registered:
+            bpy.utils.unregister_class(cls)
