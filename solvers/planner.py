@@ -38,6 +38,7 @@ class PlanOptions:
     edge_tolerance: float = 0.005  # m: sole heights further than this from one plane straddle an edge
     riser: float = 0.03  # m: a height jump that counts as a stair edge
     stair_stance: float = 0.64  # stance share of the cycle on stairs (65 % descending, Reference figures)
+    landing_room: float = 0.03  # m behind the heel preferably free of higher ground (risers, rims)
     sample_spacing: float = 0.005  # m along the route: finer than the slack of a foot on a tread
     step_overrides: tuple = ()  # ((step index, length in m), ...): the paper's "extend or shorten"
 
@@ -146,6 +147,10 @@ class _Surveyor:
         self._pinv = np.linalg.pinv(design)
         self._design = design
         self._local = local
+        # sample points behind the heel, across the foot
+        u = foot.heel - opts.landing_room * np.array([0.34, 0.67, 1.0])
+        v = np.array([-0.9, 0.0, 0.9]) * foot.half_width
+        self._behind = np.stack(np.meshgrid(u, v, indexing="ij"), -1).reshape(-1, 2)
         self.sides = {side: self._survey(side, lateral, toe_out) for side in (LEFT, RIGHT)}
         centre = terrain.height(path.point(self.s))
         self.centre = centre
@@ -190,9 +195,17 @@ class _Surveyor:
         level = np.where(np.isnan(z), -np.inf, z) <= top[:, None] + self.opts.edge_tolerance
         overhang = ~ok & supported & level.all(1) & (rows.sum(1) >= 4)
         z_support = np.where(ok, coef[:, 0], top)
+        # room to land: no higher ground (a riser, a rim) just behind the heel, where the heel
+        # comes down from; preferred, not required (a tread may be no longer than the foot)
+        back = self._behind[None]
+        bpts = np.stack([xy[:, None, 0] + back[..., 0] * c - back[..., 1] * sn,
+                         xy[:, None, 1] + back[..., 0] * sn + back[..., 1] * c], -1)
+        zb = self.terrain.height(bpts)
+        plane = z_support[:, None] + coef[:, 1:2] * back[..., 0] + coef[:, 2:3] * back[..., 1] * ok[:, None]
+        room = np.all(np.nan_to_num(zb, nan=-np.inf) <= plane + self.opts.riser, axis=1)
         normal = np.where(overhang[:, None], np.array([0.0, 0.0, 1.0]), normal)
-        return {"ok": ok, "overhang": overhang, "z": z_support, "normal": normal, "xy": xy,
-                "yaw": yaw, "ground": ground, "flat": flat, "slope_ok": slope_ok}
+        return {"ok": ok, "overhang": overhang, "room": room, "z": z_support, "normal": normal,
+                "xy": xy, "yaw": yaw, "ground": ground, "flat": flat, "slope_ok": slope_ok}
 
     def _survey(self, side, lateral, toe_out):
         fit = self.footprint(self.s, side, lateral, toe_out)
@@ -262,9 +275,13 @@ def plan_footprints(path: Path, terrain, gait: GaitParams, rig: RigGeometry,
         lane_run = np.maximum.accumulate(np.nan_to_num(lane[isame:i1 + 1], nan=-np.inf))
         peak = lane_run[j - isame]
         ok &= peak - np.maximum(z_same, d["z"][j]) <= max_rise
-        # footprints wholly on one plane where there are any, else overhanging ones
-        full = ok & d["ok"][j]
-        ok = full if full.any() else ok & d["overhang"][j]
+        # in order of preference: wholly on one plane with room behind the heel to land, wholly
+        # on one plane, overhanging a nosing with room, overhanging
+        for kind, room in (("ok", True), ("ok", False), ("overhang", True), ("overhang", False)):
+            choice = ok & d[kind][j] & (d["room"][j] if room else True)
+            if choice.any():
+                break
+        ok = choice
         if not ok.any():
             return None
         cand = j[ok]

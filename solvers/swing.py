@@ -224,13 +224,17 @@ class SwingModel:
         """Ankle position and foot/toe rotations of swings i at normalised times tau."""
         st, k0 = self.stance, self.first[i]
         k1 = k0 + 2
-        blend = smoothstep(tau)
+        # stepping down past an edge the foot is set in its landing attitude before it drops
+        t_or = np.clip(tau / (1.0 - self.warp[i, 1]), 0.0, 1.0)
+        blend = smoothstep(t_or)
         yaw = st.yaw[k0] + (st.yaw[k1] - st.yaw[k0]) * blend
         pitch = st.pitch[k0] + (st.pitch[k1] - st.pitch[k0]) * blend
         roll = st.roll[k0] + (st.roll[k1] - st.roll[k0]) * blend
         p = self.phi[i]
+        h00, h10, h01, h11 = _h(t_or)
+        scale = 1.0 - self.warp[i, 1]  # Hermite slopes per unit of the shortened interval
+        phi = h00 * p[..., 0] + h10 * p[..., 1] * scale + h01 * p[..., 2] + h11 * p[..., 3] * scale
         h00, h10, h01, h11 = _h(tau)
-        phi = h00 * p[..., 0] + h10 * p[..., 1] + h01 * p[..., 2] + h11 * p[..., 3]
         m = self.mtp[i]
         bend = h00 * m[..., 0] + h10 * m[..., 1]  # from the push-off bend, continuing its rate, to 0
         return self._ankle(i, tau), foot_rotation(yaw, pitch, roll, phi), foot_rotation(yaw, pitch, roll, phi + bend)

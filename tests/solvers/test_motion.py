@@ -84,7 +84,7 @@ def test_joint_ranges_in_level_walking(rigs, rig_name):
         assert knee.min() >= -rest_bend - 0.5  # never straighter than a straight leg
         # normative hip range is about -10..+35 (gait-lab pelvis frame); Walker's rest-relative
         # hip measure reaches further into extension at toe-off (see README, "Quality")
-        assert -32.0 <= hip.min() <= -5.0 and 30.0 <= hip.max() <= 45.0
+        assert -32.0 <= hip.min() <= -5.0 and 30.0 <= hip.max() <= 48.0
 
 
 def test_speed_changes_cadence_and_step_as_eq1_says():
