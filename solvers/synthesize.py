@@ -48,13 +48,36 @@ class WalkRequest:
     plan: Plan | None = None  # a ready (e.g. user-edited) plan replaces the planner
 
 
+# Settings that only move the upper body: changing them keeps the lower body (§6.2)
+UPPER_ONLY = frozenset({"arm_swing", "elbow_flexion", "shoulder_rotation", "shoulder_raise",
+                        "torso_tilt", "head_tilt"})
+
+
+@dataclass
+class LowerBody:
+    """The legs and pelvis of a walk (§5 and §6.1), ready for the upper body."""
+
+    plan: Plan
+    times: np.ndarray
+    transforms: np.ndarray  # (F, 18, 4, 4) with pelvis and legs filled in
+    determinants: Determinants
+    heading: np.ndarray
+    hip_flexion: np.ndarray
+    heel_down: np.ndarray
+    ball_down: np.ndarray
+    diagnostics: dict
+
+
 class Walker:
-    """Synthesises walks, caching the footprint plan across style changes."""
+    """Synthesises walks, caching what a change does not affect: the footprint plan (route,
+    terrain, rig, speed, gait settings) and the lower body (upper-body settings only)."""
 
     def __init__(self):
         self._plan_key = None
         self._plan = None
-        self.stats = {"plans": 0, "syntheses": 0}
+        self._lower_key = None
+        self._lower = None
+        self.stats = {"plans": 0, "lower_bodies": 0, "syntheses": 0}
         self._profiles = {"pelvis": Profile.named("pelvis"), "swing": Profile.named("swing")}
 
     def gait(self, req: WalkRequest):
@@ -76,11 +99,20 @@ class Walker:
         return self._plan
 
     def synthesize(self, req: WalkRequest, progress=None) -> Motion:
+        progress = progress or (lambda f: None)
         plan = self.plan(req)
         if plan.problems:
             raise UnwalkableError(plan.problems[0].message, plan.problems)
+        lower_style = tuple((k, v) for k, v in req.style.as_dict().items() if k not in UPPER_ONLY)
+        key = (id(plan), id(req.terrain), id(req.rig), req.fps, lower_style)
+        if key != self._lower_key:
+            self._lower = _lower_body(plan, req, self._profiles, progress)
+            self._lower_key = key
+            self.stats["lower_bodies"] += 1
         self.stats["syntheses"] += 1
-        return _synthesize(plan, req, self._profiles, progress or (lambda f: None))
+        motion = _with_upper_body(self._lower, req)
+        progress(1.0)
+        return motion
 
 
 def synthesize(req: WalkRequest) -> Motion:
@@ -88,7 +120,7 @@ def synthesize(req: WalkRequest) -> Motion:
     return Walker().synthesize(req)
 
 
-def _synthesize(plan: Plan, req: WalkRequest, profiles, progress) -> Motion:
+def _lower_body(plan: Plan, req: WalkRequest, profiles, progress) -> LowerBody:
     rig, st, terrain = req.rig, req.style, req.terrain
     legs = (LegRest.of(rig, "L"), LegRest.of(rig, "R"))
     hip_center = rig.hip_center
@@ -129,7 +161,7 @@ def _synthesize(plan: Plan, req: WalkRequest, profiles, progress) -> Motion:
                              st.clearance, np.radians(st.swing_knee), profiles["swing"])
     progress(0.6)
 
-    # frames
+    # frames: pelvis (lowered where a planted leg would not reach), legs by IK
     n_frames = int(np.floor(plan.end_time * req.fps + 1e-9)) + 1
     times = np.arange(n_frames) / req.fps
     T = np.zeros((n_frames, len(SEGMENTS), 4, 4))
@@ -139,8 +171,7 @@ def _synthesize(plan: Plan, req: WalkRequest, profiles, progress) -> Motion:
     drop = _reach_drop(model.hips(pos, rot), ankles, legs, req.fps, on_ground)
     pos = pos.copy()
     pos[:, 2] -= drop
-    pelvis_T = about_point(rot, hip_center, pos)
-    T[:, SEGMENT_INDEX["pelvis"]] = pelvis_T
+    T[:, SEGMENT_INDEX["pelvis"]] = about_point(rot, hip_center, pos)
     hips = model.hips(pos, rot)
     hip_flex = np.zeros((n_frames, 2))
     feet_rest_mtp = (stance.feet[0].mtp, stance.feet[1].mtp)
@@ -161,17 +192,26 @@ def _synthesize(plan: Plan, req: WalkRequest, profiles, progress) -> Motion:
         T[:, SEGMENT_INDEX[f"toe.{side}"]] = t_toe
         hip_flex[:, s_idx] = leg_angles(leg, hips[:, s_idx], knee, ankles[:, s_idx], rot, t_foot[:, :3, :3])[0]
     progress(0.8)
-    heading = plan.path.heading(slz[:, 0])
-    upper = upper_body(rig, pelvis_T, heading, dets.phase_signal(times), dets.roll(times), hip_flex,
-                       st, plan.gait.speed)
-    for name, value in upper.items():
-        T[:, SEGMENT_INDEX[name]] = value
-    progress(1.0)
     diagnostics = {"valley_scores": scores, "valleys": chosen, "swing_clearance": swing.clearance,
                    "swing_heights": swing.heights, "reach_drop_max": float(drop.max(initial=0.0)),
                    "unreached_frames": int((~reached).sum()), "pelvis_keys": keys,
                    "place_on": stance.place_on, "lift_off": stance.lift_off}
-    return Motion(req.fps, times, T, plan, rig, heel_down, ball_down, diagnostics)
+    return LowerBody(plan, times, T, dets, plan.path.heading(slz[:, 0]), hip_flex, heel_down,
+                     ball_down, diagnostics)
+
+
+def _with_upper_body(lower: LowerBody, req: WalkRequest) -> Motion:
+    """§6.2: trunk, head and arms over the lower body, as a new Motion (the lower body's arrays
+    are shared, never changed)."""
+    T = lower.transforms.copy()
+    pelvis_T = T[:, SEGMENT_INDEX["pelvis"]]
+    upper = upper_body(req.rig, pelvis_T, lower.heading, lower.determinants.phase_signal(lower.times),
+                       lower.determinants.roll(lower.times), lower.hip_flexion, req.style,
+                       lower.plan.gait.speed)
+    for name, value in upper.items():
+        T[:, SEGMENT_INDEX[name]] = value
+    return Motion(req.fps, lower.times, T, lower.plan, req.rig, lower.heel_down, lower.ball_down,
+                  dict(lower.diagnostics))
 
 
 def _hip_of_footprint(model, plan, k, t):

@@ -118,7 +118,7 @@ def _settings_annotations():
             name="Bone Names", items=_bonemap_items,
             description="How Walker finds the pelvis, legs, arms and head among the armature's bones"),
         "live": BoolProperty(
-            name="Live", default=False,
+            name="Live", default=False, update=_on_change,
             description="Regenerate the walk as soon as a setting changes"),
         "footprints": PointerProperty(
             name="Edited Footprints", type=bpy.types.Collection, update=_on_change,
