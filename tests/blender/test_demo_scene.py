@@ -1,9 +1,13 @@
 """The demo scene measured the way the walker meets it: rays cast down along the route find the
-box, the 10° ramp and the stairs with their exact sizes; `walker demo` writes a .blend that
-reopens with the route and the rig, and a Workbench preview that shows something."""
+box, the 10° ramp and the stairs with their exact sizes; `walker demo` bakes the walk, writes a
+.blend that reopens with the route, the rig and its walk, a Workbench preview that shows
+something and a contact sheet of the walk on the stairs."""
 import argparse
+import contextlib
 import importlib
+import io
 import math
+import re
 
 import blender_setup
 import bmesh
@@ -14,6 +18,7 @@ from mathutils import Vector
 
 demo_scene = importlib.import_module(blender_setup.MODULE + ".walker_addon.demo_scene")
 fileio = importlib.import_module(blender_setup.MODULE + ".walker_addon.fileio")
+bake = importlib.import_module(blender_setup.MODULE + ".walker_addon.bake")
 
 SAMPLE = 0.01  # m between rays along the route; steps are then located by bisection
 
@@ -153,16 +158,93 @@ def test_rig_stands_at_the_start_with_the_route(demo):
     assert objects["route"].name == "Walk Route" and bpy.context.scene.camera == objects["camera"]
 
 
-def test_demo_command_writes_a_blend_that_reopens(bpy_empty, tmp_path, capsys):
-    out = tmp_path / "out"
-    assert demo_scene.demo_command(argparse.Namespace(output=str(out), no_render=True)) == 0
-    assert sorted(p.name for p in out.iterdir()) == ["walker_demo.blend"]  # no temp, no .blend1
-    assert str(out / "walker_demo.blend") in capsys.readouterr().out
+def run_demo(out, no_render):
+    """`walker demo --output out`; (exit code, what it printed)."""
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        code = demo_scene.demo_command(argparse.Namespace(output=str(out), no_render=no_render))
+    return code, printed.getvalue()
+
+
+@pytest.fixture(scope="module")
+def demo_output(tmp_path_factory):
+    """`walker demo` with its renders, run once: (output folder, printed lines)."""
+    out = tmp_path_factory.mktemp("demo")
+    code, printed = run_demo(out, no_render=False)
+    assert code == 0, printed
+    return out, printed
+
+
+def hip_centre(rig, frame):
+    """World midpoint of the posed hip joints at `frame`."""
+    bpy.context.scene.frame_set(frame)
+    pose = rig.pose.bones
+    return np.array(rig.matrix_world @ ((pose["thigh.L"].head + pose["thigh.R"].head) / 2))
+
+
+def keyed_frames(rig):
+    """Sorted frames keyed on the rig's action, and the number of F-Curves keyed."""
+    fcurves = bake._fcurves(rig.animation_data.action, rig)[0]
+    frames = {round(k.co[0]) for fc in fcurves for k in fc.keyframe_points}
+    return sorted(frames), len(fcurves)
+
+
+def test_demo_command_without_renders_writes_only_the_blend(bpy_empty, tmp_path):
+    code, printed = run_demo(tmp_path / "out", no_render=True)
+    assert code == 0
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["walker_demo.blend"]
+    assert str(tmp_path / "out" / "walker_demo.blend") in printed and "baked" in printed
+
+
+def test_demo_blend_reopens_with_the_baked_walk(demo_output):
+    out, printed = demo_output
+    assert sorted(p.name for p in out.iterdir()) == [
+        "walker_demo.blend", "walker_demo_preview.png", "walker_demo_stairs.png"]  # no temps
+    for name in ("walker_demo.blend", "walker_demo_preview.png", "walker_demo_stairs.png"):
+        assert f"wrote {out / name}" in printed
+    frames = int(re.search(r"\((\d+) frames from 1\)", printed).group(1))
+    assert frames > 300  # 15 m of route at 1.33 m/s and 24 fps
     bpy.ops.wm.open_mainfile(filepath=str(out / "walker_demo.blend"))
-    route = bpy.data.objects["Walk Route"]
+    scene, route = bpy.context.scene, bpy.data.objects["Walk Route"]
     rigs = [o for o in bpy.data.objects if o.type == "ARMATURE"]
     assert route.type == "CURVE" and len(rigs) == 1 and rigs[0].walker.path == route
-    assert bpy.context.scene.render.engine == "BLENDER_WORKBENCH"
+    assert scene.render.engine == "BLENDER_WORKBENCH"
+    rig = rigs[0]
+    keyed, curves = keyed_frames(rig)
+    assert keyed == list(range(1, frames + 1)) and curves > 18 * 3
+    assert (scene.frame_start, scene.frame_end) == (1, frames)
+    start, end = hip_centre(rig, 1), hip_centre(rig, frames)
+    assert np.linalg.norm(start[:2] - demo_scene.ROUTE_START) < 0.05
+    assert np.linalg.norm(end[:2] - (demo_scene.ROUTE_END_X, 0.0)) < 0.05
+    assert start[2] == pytest.approx(end[2], abs=0.01)  # standing on the floor at both ends
+
+
+def test_contact_sheet_shows_the_walk_on_the_stairs(demo_output):
+    out, printed = demo_output
+    pixels = demo_scene.png_pixels(str(out / "walker_demo_stairs.png"))
+    h, w = pixels.shape[:2]
+    (tw, th), g, cols = demo_scene.TILE, demo_scene.GUTTER, demo_scene.SHEET_COLUMNS
+    rows = -(-demo_scene.SHEET_FRAMES // cols)
+    assert (w, h) == (cols * (tw + g) + g, rows * (th + g) + g)
+    rgb = pixels[::-1, :, :3]  # top row first
+    tiles = [rgb[g + r * (th + g):][:th, g + c * (tw + g):][:, :tw]
+             for r in range(rows) for c in range(cols)]
+    assert all(t.std() > 0.05 for t in tiles)  # not a flat colour anywhere
+    for a, b in zip(tiles, tiles[1:]):  # the figure moves from tile to tile
+        assert np.abs(a - b).mean() > 0.01
+
+    frames = [int(f) for f in re.search(r"stairs\.png \(frames ([\d, ]+)\)", printed)
+              .group(1).split(", ")]
+    assert len(frames) == demo_scene.SHEET_FRAMES and frames == sorted(frames)
+    bpy.ops.wm.open_mainfile(filepath=str(out / "walker_demo.blend"))
+    rig = next(o for o in bpy.data.objects if o.type == "ARMATURE")
+    hips = np.array([hip_centre(rig, f) for f in frames])
+    floor = hip_centre(rig, 1)[2]
+    stairs_x = (demo_scene.STAIRS_UP_X, demo_scene.STAIRS_DOWN_X + 4 * demo_scene.TREAD)
+    assert hips[0, 0] < stairs_x[0] + 0.3 and hips[-1, 0] > stairs_x[1] - 0.3  # up and down
+    assert np.all(np.diff(hips[:, 0]) > 0.1)  # walking on, tile to tile
+    assert hips[:, 2].max() - floor > 0.6  # on the landing, 0.68 m up, in the middle tiles
+    assert np.argmax(hips[:, 2]) not in (0, len(frames) - 1)
 
 
 def test_preview_render_shows_the_scene(bpy_empty, tmp_path):
@@ -171,14 +253,8 @@ def test_preview_render_shows_the_scene(bpy_empty, tmp_path):
     scene.render.resolution_percentage = 25
     png = fileio.save_render_atomic(scene, str(tmp_path / "preview.png"))
     assert sorted(p.name for p in tmp_path.iterdir()) == ["preview.png"]
-    image = bpy.data.images.load(png)
-    try:
-        w, h = image.size
-        assert (w, h) == (240, 135)
-        pixels = np.empty(w * h * 4, np.float32)
-        image.pixels.foreach_get(pixels)
-    finally:
-        bpy.data.images.remove(image)
-    rgb = pixels.reshape(h, w, 4)[..., :3]
+    pixels = demo_scene.png_pixels(png)
+    assert pixels.shape == (135, 240, 4)
+    rgb = pixels[..., :3]
     assert rgb.std() > 0.05
     assert len(np.unique((rgb * 255).round().reshape(-1, 3), axis=0)) > 100
