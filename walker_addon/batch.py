@@ -99,14 +99,8 @@ def _select_armatures(args, source):
 
 def _bake_one(obj, path, args) -> bool:
     """Generate and bake one armature's walk; print one line either way."""
-    try:
-        from .pipeline import generate_walk
-    except ModuleNotFoundError as err:
-        if err.name != f"{__package__}.pipeline":
-            raise
-        print(f"walker: {obj.name}: the walk engine is not available in this version "
-              "(walker_addon.pipeline is missing)", file=sys.stderr)
-        return False
+    from .pipeline import generate_walk
+
     settings = obj.walker
     route = path if path is not None else settings.path
     if route is None:
