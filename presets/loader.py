@@ -6,6 +6,7 @@ naming the file and, where there is one, the bad key.
 from __future__ import annotations
 
 import json
+import re
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -37,10 +38,23 @@ def _read_toml(path: Path) -> dict:
             return tomllib.load(fh)
     except FileNotFoundError:
         raise PresetError(f"{path}: no such file") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
+    except tomllib.TOMLDecodeError as err:
+        raise PresetError(f"{path}: not valid TOML{_where(path, err)} ({err})") from None
+    except UnicodeDecodeError as err:
         raise PresetError(f"{path}: not valid TOML ({err})") from None
     except OSError as err:
         raise PresetError(f"{path}: cannot be read ({err.strerror})") from None
+
+
+def _where(path: Path, err) -> str:
+    """' at key ...': the key or table on the line tomllib's error points at (it gives only the
+    line), so a broken preset names what to fix; '' when that line has no key."""
+    line = re.search(r"at line (\d+)", str(err))
+    lines = path.read_text(encoding="utf-8", errors="replace").splitlines()
+    if line is None or not 0 < int(line.group(1)) <= len(lines):
+        return ""
+    key = re.match(r"\s*\[*\s*([\w.\-\"']+)", lines[int(line.group(1)) - 1])
+    return f" at key '{key.group(1)}'" if key else ""
 
 
 _PARAMETERS: dict | None = None
@@ -117,7 +131,11 @@ def write_style(path, name: str, values: dict, description: str = "") -> Path:
     path = Path(path)
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text("\n".join(lines) + "\n", encoding="utf-8")
-    load_style(tmp)  # never leave a preset behind that would not load
+    try:
+        load_style(tmp)  # never leave a preset behind that would not load
+    except PresetError:
+        tmp.unlink()
+        raise
     tmp.replace(path)
     return path
 
