@@ -1,8 +1,6 @@
 """CLI tests: `python -m walker` as a subprocess (the bpy-module door) and the Blender door's
 function in-process, with Walker enabled as an installed extension."""
-import atexit
 import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -15,21 +13,6 @@ import pytest  # noqa: E402
 WALKER = sys.modules.get(blender_setup.MODULE)
 if WALKER is None or not getattr(WALKER, "__addon_enabled__", False):
     WALKER = blender_setup.enable_walker()
-
-
-def pytest_sessionfinish(session, exitstatus):
-    """bpy 4.x crashes (SIGSEGV) in its C++ exit destructors once an add-on registered classes
-    with Python callbacks, even unregistered, which turns a passing run into exit 139: leave
-    with pytest's own status instead (as `python -m walker` does, see walker_addon.cli)."""
-    if bpy.app.version < (5, 0, 0):
-        atexit.register(_exit_now, int(exitstatus))
-
-
-def _exit_now(status):
-    sys.stdout.flush()
-    sys.stderr.flush()
-    shutil.rmtree(bpy.app.tempdir, ignore_errors=True)
-    os._exit(status)
 
 
 @pytest.fixture
