@@ -62,17 +62,20 @@ def build_parser(blend_loaded: bool = False) -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv: list[str], blend_loaded: bool = False) -> int:
-    """Entry for both doors; returns the process exit code."""
-    code = _run(argv, blend_loaded)
+def main(argv: list[str], blend_loaded: bool = False, setup=None) -> int:
+    """Entry for both doors; returns the process exit code. `setup` (the bpy-module door) makes
+    Walker ready in a bare process before a command touches Blender data."""
+    code = _run(argv, blend_loaded, setup)
     if not blend_loaded and _is_python_door():
         _leave_bpy_module(code)
     return code
 
 
-def _run(argv: list[str], blend_loaded: bool) -> int:
+def _run(argv: list[str], blend_loaded: bool, setup) -> int:
     try:
         args = build_parser(blend_loaded).parse_args(argv)
+        if setup is not None:
+            setup()
         if args.command == "bake":
             from . import batch
 
