@@ -4,6 +4,7 @@
     python3 dev.py demo [--output DIR]   build the demo scene, bake the walk, render previews
     python3 dev.py test [PYTEST ARGS]    engine tests, Blender tests on bpy 5.0.1 and on 4.2 LTS
     python3 dev.py bench                 print the benchmark figures that the README quotes
+    python3 dev.py build                 the extension zip for Blender's Install from Disk (build/)
 
 Needs only Python 3.11 and pip: each environment is a venv beside this file, created on first use
 and refreshed when its pinned requirements change.
@@ -89,7 +90,15 @@ def cmd_bench(args) -> int:
     return status
 
 
-COMMANDS = {"demo": cmd_demo, "test": cmd_test, "bench": cmd_bench}
+def cmd_build(args) -> int:
+    python = ensure_env(".venv")
+    out = ROOT / "build"
+    script = ("import sys, bpy\nfrom bl_pkg import bl_extension_cli\n"
+              "sys.exit(bl_extension_cli.cli_extension_handler(sys.argv[1:]))")
+    return run([python, "-c", script, "build", "--source-dir", ROOT, "--output-dir", out, *args])
+
+
+COMMANDS = {"demo": cmd_demo, "test": cmd_test, "bench": cmd_bench, "build": cmd_build}
 
 
 def main(argv) -> int:

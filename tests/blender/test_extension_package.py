@@ -86,6 +86,17 @@ INSTALL_AND_CHECK = textwrap.dedent("""
     arm = [o for o in bpy.data.objects if o.type == "ARMATURE"]
     if len(arm) != 1 or len(arm[0].data.bones) != 18:
         leave(1, f"add_rig made {arm}")
+    # the packaged data (settings table, profiles, bone maps) is there: a walk bakes
+    bpy.ops.mesh.primitive_plane_add(size=30.0)
+    bpy.ops.curve.primitive_bezier_curve_add(location=(2.0, 0.0, 0.0))
+    route = bpy.context.active_object
+    route.scale = (3.0, 3.0, 3.0)
+    arm[0].walker.path = route
+    bpy.context.view_layer.objects.active = arm[0]
+    if bpy.ops.walker.generate() != {"FINISHED"}:
+        leave(1, f"walker.generate failed in the installed extension: {arm[0].walker.status}")
+    if arm[0].animation_data is None or arm[0].animation_data.action is None:
+        leave(1, "no walk action baked")
     leave(0)
 """)
 
