@@ -330,6 +330,8 @@ class SwingModel:
         # right at the contacts the in-between points barely move the foot: constraints there
         # cannot be helped by the choice and would only skew it
         B = np.where(np.abs(GF) + np.abs(GL) < 0.02, -np.inf, B)
+        live = np.isfinite(B).any(axis=0)  # drop rows that bind no swing at all
+        B, GF, GL = B[:, live], GF[:, live], GL[:, live]
         # objective: total heel and toe height over the samples
         w_fold, w_low = 2 * g_fold.sum(axis=1), 2 * g_low.sum(axis=1)
         dx, dy = least_cost(B, GF, GL, w_fold, w_low, RAISE_RANGE, RAISE_RANGE)
@@ -339,7 +341,7 @@ class SwingModel:
         self.clearance = final[:, mid].min(axis=(1, 2))
 
 
-def least_cost(B, G1, G2, w1, w2, x_range, y_range, levels=4, n=41):
+def least_cost(B, G1, G2, w1, w2, x_range, y_range, levels=4, n=21):
     """Per row: minimise w1·x + w2·y subject to G1·x + G2·y >= B, x and y within their ranges.
 
     For a given x the feasible y form an interval (rows with G2 > 0 bound it below, G2 < 0

@@ -1,0 +1,175 @@
+"""The scene adapters: curves to routes, meshes to terrain, armatures to rig geometry — and
+every bad input a clear error that changes nothing."""
+import math
+import sys
+
+import numpy as np
+import pytest
+
+import blender_setup
+import bpy
+import rigs
+import scenes
+
+
+def ext(name):
+    return sys.modules[f"{blender_setup.MODULE}.walker_addon.{name}"]
+
+
+def WalkerError():
+    return sys.modules[f"{blender_setup.MODULE}.solvers.errors"].WalkerError
+
+
+def _curve(kind="BEZIER", points=(), cyclic=False, name="Route"):
+    data = bpy.data.curves.new(name, "CURVE")
+    if points or kind:
+        spline = data.splines.new(kind)
+        if kind == "BEZIER":
+            spline.bezier_points.add(max(0, len(points) - 1))
+            for bp, p in zip(spline.bezier_points, points):
+                bp.co = p
+                bp.handle_left_type = bp.handle_right_type = "AUTO"
+        else:
+            spline.points.add(max(0, len(points) - 1))
+            for pt, p in zip(spline.points, points):
+                pt.co = (*p, 1.0)
+        spline.use_cyclic_u = cyclic
+    obj = bpy.data.objects.new(name, data)
+    bpy.context.scene.collection.objects.link(obj)
+    return obj
+
+
+@pytest.fixture
+def walker_scene(bpy_empty):
+    scenes.floor()
+    arm = scenes.walker_human()
+    return arm
+
+
+@pytest.mark.parametrize("kind, points, message", [
+    ("BEZIER", [(1.0, 2.0, 0.0)], "one point"),
+    ("POLY", [(1.0, 2.0, 0.0), (1.0, 2.0, 0.0)], "one point"),
+    ("BEZIER", [(0.0, 0.0, 0.0), (0.02, 0.0, 0.0)], "too short"),
+    ("POLY", [(0.0, 0.0, 0.0), (3.0, 0.0, 0.0), (1.0, 0.0, 0.0)], "doubles back"),
+])
+def test_degenerate_routes_are_refused_with_a_clear_message(walker_scene, kind, points, message):
+    arm = walker_scene
+    arm.walker.path = _curve(kind, points)
+    with pytest.raises(RuntimeError, match=message):  # bpy.ops raises on an ERROR report
+        bpy.ops.walker.generate()
+    assert message in arm.walker.status and arm.walker.status_error
+    assert arm.animation_data is None or arm.animation_data.action is None  # nothing made
+
+
+def test_curve_without_splines_and_non_curve_route(walker_scene):
+    arm = walker_scene
+    empty_curve = bpy.data.objects.new("Empty Curve", bpy.data.curves.new("c", "CURVE"))
+    bpy.context.scene.collection.objects.link(empty_curve)
+    with pytest.raises(WalkerError(), match="no points"):
+        ext("pipeline").gather(bpy.context.scene, arm, path=empty_curve)
+    mesh_obj = bpy.data.objects["Floor"]
+    with pytest.raises(WalkerError(), match="not a curve"):
+        ext("pipeline").gather(bpy.context.scene, arm, path=mesh_obj)
+    with pytest.raises(RuntimeError, match="route"):  # no route set at all
+        bpy.ops.walker.generate()
+
+
+def test_route_applies_object_transform_splines_in_order_and_closes_cyclic(walker_scene):
+    points = [(0, 0, 0), (1, 0, 0), (1, 1, 0)]
+    curve = _curve("POLY", points)
+    curve.location = (5.0, 2.0, 1.0)
+    curve.rotation_euler = (0.0, 0.0, math.pi / 2)
+    bpy.context.view_layer.update()
+    pts = ext("adapters").route_points(curve)
+    assert np.allclose(pts[0], [5, 2, 1]) and np.allclose(pts[-1], [4, 3, 1])
+    second = curve.data.splines.new("POLY")
+    second.points.add(1)
+    second.points[0].co, second.points[1].co = (2, 1, 0, 1), (3, 1, 0, 1)
+    pts = ext("adapters").route_points(curve)
+    assert len(pts) == 5 and np.allclose(pts[3], [4, 4, 1])  # the second spline follows
+    loop = _curve("POLY", [(0, 0, 0), (2, 0, 0), (2, 2, 0)], cyclic=True, name="Loop")
+    pts = ext("adapters").route_points(loop)
+    assert np.allclose(pts[0], pts[-1])  # walked once round, back to the start
+
+
+def test_bezier_route_follows_its_resolution(walker_scene):
+    curve = _curve(points=[(0, 0, 0), (3, 2, 0), (6, 0, 0)])
+    curve.data.resolution_u = 4
+    coarse = len(ext("adapters").route_points(curve))
+    curve.data.resolution_u = 24
+    fine = ext("adapters").route_points(curve)
+    assert len(fine) > coarse
+    # the points lie on Blender's own evaluation of the curve
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    mesh = curve.evaluated_get(depsgraph).to_mesh()
+    blender = np.array([v.co for v in mesh.vertices])
+    curve.evaluated_get(depsgraph).to_mesh_clear()
+    d = np.linalg.norm(fine[:, None, :] - blender[None], axis=-1).min(axis=1)
+    assert d.max() < 0.01
+
+
+def test_terrain_is_visible_meshes_with_modifiers_not_the_character(walker_scene):
+    arm = walker_scene
+    route = scenes.route([(0, 0, 0), (6, 0, 0)])
+    arm.walker.path = route
+    box = scenes.box(3.0, 0.5, 1.0, 0.1, name="Low Box")
+    mod = box.modifiers.new("Thicker", "SOLIDIFY")  # modifiers are applied: the box gets taller?
+    box.modifiers.remove(mod)
+    disp = box.modifiers.new("Lift", "DISPLACE")
+    disp.strength, disp.direction, disp.mid_level = 0.05, "Z", 0.0  # +5 cm everywhere
+    hidden = scenes.box(1.5, 0.4, 1.0, 0.5, name="Hidden Block")
+    hidden.hide_set(True)
+    adapters = ext("adapters")
+    objs = adapters.terrain_objects(bpy.context.scene, bpy.context.view_layer, arm, route)
+    names = {o.name for o in objs}
+    assert names == {"Floor", "Low Box"}  # not the body mesh, not the hidden block
+    terrain = adapters.build_terrain(objs, bpy.context.evaluated_depsgraph_get(), np.array([[0, 0], [6, 0]]))
+    assert terrain.height(np.array([[3.0, 0.0]]))[0] == pytest.approx(0.15, abs=1e-4)
+    assert terrain.height(np.array([[1.5, 0.0]]))[0] == pytest.approx(0.0, abs=1e-6)
+    # a terrain collection overrides the default choice
+    coll = bpy.data.collections.new("Only Floor")
+    coll.objects.link(bpy.data.objects["Floor"])
+    arm.walker.terrain = coll
+    objs = adapters.terrain_objects(bpy.context.scene, bpy.context.view_layer, arm, route, coll)
+    assert [o.name for o in objs] == ["Floor"]
+
+
+def test_no_terrain_under_the_route_is_reported(bpy_empty):
+    arm = scenes.walker_human()
+    arm.walker.path = scenes.route([(0, 0, 0), (5, 0, 0)])
+    with pytest.raises(RuntimeError, match="no terrain"):
+        bpy.ops.walker.generate()
+
+
+def test_rig_with_missing_bones_is_refused_naming_them(bpy_empty):
+    scenes.floor()
+    arm = scenes.walker_human()
+    arm.walker.path = scenes.route([(0, 0, 0), (5, 0, 0)])
+    bpy.ops.object.mode_set(mode="EDIT")
+    arm.data.edit_bones.remove(arm.data.edit_bones["toe.L"])
+    arm.data.edit_bones.remove(arm.data.edit_bones["shin.R"])
+    bpy.ops.object.mode_set(mode="OBJECT")
+    with pytest.raises(RuntimeError, match="lacks the bones"):
+        bpy.ops.walker.generate()
+    assert "toe.L" in arm.walker.status and "shin.R" in arm.walker.status
+
+
+def test_unevenly_scaled_rig_is_refused(bpy_empty):
+    scenes.floor()
+    arm = scenes.walker_human()
+    arm.walker.path = scenes.route([(0, 0, 0), (5, 0, 0)])
+    arm.scale = (1.0, 1.0, 1.3)
+    with pytest.raises(RuntimeError, match="apply its scale"):
+        bpy.ops.walker.generate()
+
+
+def test_rig_geometry_measured_from_rest_pose_in_canonical_frame(bpy_empty):
+    arm = rigs.mixamo_like(1.8)
+    adapters = ext("adapters")
+    mapping = adapters.bone_mapping(arm)
+    assert mapping["thigh.L"] == "mixamorig:LeftUpLeg" and mapping["head"] == "mixamorig:Head"
+    rig, C, s = adapters.rig_geometry(arm, mapping)
+    assert s == pytest.approx(0.01) and rig.height == pytest.approx(1.8, rel=1e-3)
+    assert rig.joint("hip", "L")[0] > 0 > rig.joint("hip", "R")[0]  # left at +X
+    assert rig.joint("toe", "L")[1] < rig.joint("ankle", "L")[1]  # facing -Y
+    assert rig.sole_z == pytest.approx(0.0, abs=1e-6)
