@@ -20,7 +20,6 @@ MAX_SPEED = 3.0  # m/s, the top of Object.walker.speed
 def bake_command(args, blend_loaded: bool) -> int:
     """Run `walker bake` as parsed by cli.build_parser; return the exit code."""
     _check_usage(args, blend_loaded)
-    _ensure_registered()
     if blend_loaded:
         source = bpy.data.filepath
         if not source:
@@ -66,14 +65,6 @@ def _check_usage(args, blend_loaded):
     if args.output and source and same_file(args.output, source):
         raise CLIError("walker bake: error: --output is the input file; use --save to write "
                        "over it", EXIT_USAGE)
-
-
-def _ensure_registered():
-    """Outside an installed extension (`python -m walker`) register Walker's settings."""
-    if not hasattr(bpy.types.Object, "walker"):
-        from . import register
-
-        register()
 
 
 def _select_armatures(args, source):

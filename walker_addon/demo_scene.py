@@ -86,7 +86,6 @@ def demo_command(args) -> int:
     out = os.path.abspath(args.output)
     try:
         os.makedirs(out, exist_ok=True)
-        _ensure_registered()
         bpy.ops.wm.read_homefile(use_empty=True)
         objects = build_demo_scene()
         scene, rig = bpy.context.scene, objects["armature"]
@@ -194,14 +193,6 @@ def _save_pixels_atomic(pixels, path) -> str:
         if os.path.exists(tmp):
             os.remove(tmp)
     return path
-
-
-def _ensure_registered():
-    """`python -m walker demo` runs outside Blender's extension system, so nothing of Walker is
-    registered yet: register the whole extension (its entry point is the parent package), which
-    the demo needs for `walker.add_rig`."""
-    if not hasattr(bpy.types.Object, "walker"):
-        sys.modules[__package__.rpartition(".")[0]].register()
 
 
 def _stair_profile(up: bool):
