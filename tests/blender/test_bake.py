@@ -1,0 +1,109 @@
+"""Baking: one walk action per armature, keys at the scene's frame rate from the start frame,
+root motion on the pelvis, the object's transform untouched, the user's own action never
+overwritten without asking, and the settings saved with the .blend."""
+import math
+import sys
+
+import numpy as np
+import pytest
+
+import blender_setup
+import bpy
+import scenes
+
+
+def _fcurves(action):
+    if hasattr(action, "layers") and len(action.layers):
+        return list(action.layers[0].strips[0].channelbag(action.slots[0]).fcurves)
+    return list(action.fcurves)
+
+
+@pytest.fixture
+def arm(bpy_empty):
+    scenes.floor()
+    obj = scenes.walker_human(1.75, location=(1.0, -2.0, 0.0))
+    obj.rotation_euler = (0.0, 0.0, 0.7)
+    obj.walker.path = scenes.route([(0, 0, 0), (3, 0.5, 0), (6, 0, 0)])
+    return obj
+
+
+def test_regenerating_reuses_the_walk_action_and_replaces_its_keys(arm):
+    assert bpy.ops.walker.generate() == {"FINISHED"}
+    first = arm.animation_data.action
+    n_actions = len(bpy.data.actions)
+    arm.walker.speed = 1.0
+    assert bpy.ops.walker.generate() == {"FINISHED"}
+    assert arm.animation_data.action == first and len(bpy.data.actions) == n_actions
+    assert first.name == f"{arm.name}Walk"
+    lengths = {len(fc.keyframe_points) for fc in _fcurves(first)}
+    assert len(lengths) == 1  # every channel re-keyed over the new (longer) walk
+
+
+def test_keys_follow_scene_fps_and_start_frame_linear_with_root_motion_on_pelvis(arm):
+    scene = bpy.context.scene
+    scene.render.fps, scene.render.fps_base = 30, 1.0
+    arm.walker.frame_start = 10
+    assert bpy.ops.walker.generate() == {"FINISHED"}
+    curves = _fcurves(arm.animation_data.action)
+    frames = np.array([k.co[0] for k in curves[0].keyframe_points])
+    assert frames[0] == 10 and np.allclose(np.diff(frames), 1.0)
+    pipeline = sys.modules[f"{blender_setup.MODULE}.walker_addon.pipeline"]
+    inputs = pipeline.gather(scene, arm)
+    duration = inputs.cache.walker.synthesize(inputs.request).times[-1]
+    assert (len(frames) - 1) / 30.0 == pytest.approx(duration)
+    assert (scene.frame_start, scene.frame_end) == (10, 10 + len(frames) - 1)
+    assert all(k.interpolation == "LINEAR" for k in curves[0].keyframe_points)
+    moving = {fc.data_path for fc in curves if fc.data_path.endswith(".location")}
+    assert moving == {'pose.bones["pelvis"].location'}
+
+
+def test_frame_range_left_alone_when_asked(arm):
+    scene = bpy.context.scene
+    scene.frame_start, scene.frame_end = 5, 50
+    arm.walker.set_frame_range = False
+    assert bpy.ops.walker.generate() == {"FINISHED"}
+    assert (scene.frame_start, scene.frame_end) == (5, 50)
+
+
+def test_object_transform_is_respected_not_changed(arm):
+    before = (tuple(arm.location), tuple(arm.rotation_euler), tuple(arm.scale))
+    assert bpy.ops.walker.generate() == {"FINISHED"}
+    bpy.context.scene.frame_set(1)
+    assert (tuple(arm.location), tuple(arm.rotation_euler), tuple(arm.scale)) == before
+    # ...yet the figure stands at the route's start, wherever the object is
+    pelvis = arm.matrix_world @ arm.pose.bones["pelvis"].head
+    assert math.hypot(pelvis.x, pelvis.y) < 0.05
+
+
+def test_users_action_is_never_overwritten_without_asking(arm):
+    mine = bpy.data.actions.new("MyIdle")
+    arm.animation_data_create()
+    arm.animation_data.action = mine
+    with pytest.raises(RuntimeError, match="MyIdle"):
+        bpy.ops.walker.generate()
+    assert arm.animation_data.action == mine
+    assert bpy.ops.walker.generate(replace_action=True) == {"FINISHED"}
+    assert arm.animation_data.action != mine
+    assert "MyIdle" in bpy.data.actions and bpy.data.actions["MyIdle"].use_fake_user  # kept
+
+
+def test_settings_save_with_the_blend(arm, tmp_path):
+    arm.walker.speed = 1.1
+    arm.walker.arm_swing = math.radians(27.0)
+    arm.walker.frame_start = 7
+    path = str(tmp_path / "walk.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=path)
+    bpy.ops.wm.read_homefile(use_empty=True)
+    bpy.ops.wm.open_mainfile(filepath=path)
+    st = bpy.data.objects["Walker Human"].walker
+    assert st.speed == pytest.approx(1.1) and math.degrees(st.arm_swing) == pytest.approx(27.0)
+    assert st.frame_start == 7 and st.path.name == "Route"
+
+
+def test_generate_is_undoable(arm):
+    bpy.ops.ed.undo_push(message="before")
+    assert bpy.ops.walker.generate("EXEC_DEFAULT", True) == {"FINISHED"}
+    assert bpy.data.objects["Walker Human"].animation_data.action is not None
+    bpy.ops.ed.undo()
+    obj = bpy.data.objects["Walker Human"]
+    assert obj.animation_data is None or obj.animation_data.action is None
