@@ -42,3 +42,10 @@ def _raise(exc):
 def reset_scene():
     """An empty scene, with the extension still registered."""
     bpy.ops.wm.read_homefile(use_empty=True)
+
+
+def walker_module(name: str):
+    """A module of the enabled extension, e.g. walker_module("walker_addon.pipeline")."""
+    import importlib
+
+    return importlib.import_module(f"{MODULE}.{name}")

@@ -47,7 +47,7 @@ def test_keys_follow_scene_fps_and_start_frame_linear_with_root_motion_on_pelvis
     curves = _fcurves(arm.animation_data.action)
     frames = np.array([k.co[0] for k in curves[0].keyframe_points])
     assert frames[0] == 10 and np.allclose(np.diff(frames), 1.0)
-    pipeline = sys.modules[f"{blender_setup.MODULE}.walker_addon.pipeline"]
+    pipeline = blender_setup.walker_module("walker_addon.pipeline")
     inputs = pipeline.gather(scene, arm)
     duration = inputs.cache.walker.synthesize(inputs.request).times[-1]
     assert (len(frames) - 1) / 30.0 == pytest.approx(duration)

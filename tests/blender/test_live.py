@@ -11,7 +11,7 @@ import scenes
 
 
 def _ext(name):
-    return sys.modules[f"{blender_setup.MODULE}.walker_addon.{name}"]
+    return blender_setup.walker_module(f"walker_addon.{name}")
 
 
 def _keys(obj, bone, path="rotation_quaternion"):

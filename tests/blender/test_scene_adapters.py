@@ -13,11 +13,11 @@ import scenes
 
 
 def ext(name):
-    return sys.modules[f"{blender_setup.MODULE}.walker_addon.{name}"]
+    return blender_setup.walker_module(f"walker_addon.{name}")
 
 
 def WalkerError():
-    return sys.modules[f"{blender_setup.MODULE}.solvers.errors"].WalkerError
+    return blender_setup.walker_module("solvers.errors").WalkerError
 
 
 def _curve(kind="BEZIER", points=(), cyclic=False, name="Route"):

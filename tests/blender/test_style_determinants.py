@@ -23,10 +23,10 @@ def walk(**sliders):
     scenes.floor()
     arm = scenes.walker_human(1.75)
     arm.walker.path = scenes.route([(0, 0, 0), (5, 0, 0), (10, 0, 0)])
-    props = sys.modules[f"{blender_setup.MODULE}.walker_addon.props"]
+    props = blender_setup.walker_module("walker_addon.props")
     props.set_style_values(arm.walker, sliders)
     assert bpy.ops.walker.generate() == {"FINISHED"}, arm.walker.status
-    pipeline = sys.modules[f"{blender_setup.MODULE}.walker_addon.pipeline"]
+    pipeline = blender_setup.walker_module("walker_addon.pipeline")
     inputs = pipeline.gather(bpy.context.scene, arm)
     motion = inputs.cache.walker.synthesize(inputs.request)
     frames = arm.walker.frame_start + np.arange(motion.frames)

@@ -32,7 +32,7 @@ _RESULTS = {}
 
 
 def _pipeline():
-    return sys.modules[blender_setup.MODULE + ".walker_addon.pipeline"]
+    return blender_setup.walker_module("walker_addon.pipeline")
 
 
 def baked_walk(scene_name, rig_name):
