@@ -57,8 +57,11 @@ def pose_bases(armature, motion: Motion, mapping: dict, C: np.ndarray, s: float)
 
 
 def bake_motion(armature, motion: Motion, mapping: dict, C, s, frame_start: int,
-                replace_action: bool = False):
+                replace_action: bool = False, overwrite=None):
     """Write the motion as the armature's walk action; return the action.
+
+    `overwrite(names, basis) -> basis`, when given, changes the pose bases before keys are
+    written (motion modules, walker_addon.modules).
 
     A walk action Walker made before is reused (its keys replaced); an action of the user's is
     never overwritten: without `replace_action` this is an error, with it the user's action is
@@ -74,6 +77,8 @@ def bake_motion(armature, motion: Motion, mapping: dict, C, s, frame_start: int,
         current = None
     action = current if current is not None else _walk_action(armature)
     names, basis = pose_bases(armature, motion, mapping, C, s)
+    if overwrite is not None:
+        basis = overwrite(names, basis)
     frames = frame_start + np.arange(motion.frames, dtype=np.float64)
     fcurves, new_fcurve = _fcurves(action, armature)
     fcurves.clear()

@@ -61,6 +61,7 @@ def gather(scene, obj, path=None, speed=None, depsgraph=None) -> Inputs:
         raise WalkerError("select an armature to walk")
     settings = obj.walker
     route = path if path is not None else settings.path
+    bpy.context.view_layer.update()  # transforms set by a script are evaluated first
     depsgraph = depsgraph or bpy.context.evaluated_depsgraph_get()
     cache = cache_for(obj)
     # route
@@ -115,9 +116,9 @@ def generate_walk(scene, obj, path=None, speed=None, frame_start=None, replace_a
     except UnwalkableError as err:
         props.set_status(obj.walker, str(err), error=True)
         raise
-    motion = modules.apply_modules(obj, motion, inputs)
     start = obj.walker.frame_start if frame_start is None else frame_start
-    action = bake.bake_motion(obj, motion, inputs.mapping, inputs.C, inputs.s, start, replace_action)
+    action = bake.bake_motion(obj, motion, inputs.mapping, inputs.C, inputs.s, start, replace_action,
+                              overwrite=modules.overwriter(obj, inputs.mapping))
     if obj.walker.set_frame_range:
         scene.frame_start, scene.frame_end = start, start + motion.frames - 1
     plan = motion.plan

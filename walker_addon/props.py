@@ -27,10 +27,11 @@ def _is_curve(self, obj):
 
 
 def _on_change(self, context):
-    """Any setting changed: with Live on, regenerate (debounced) so dragging stays fluid."""
+    """Any setting changed: with Live on, regenerate (debounced) so dragging stays fluid.
+    `self` is the armature's settings or one of its motion modules: pass the settings."""
     from . import live
 
-    live.setting_changed(self, context)
+    live.setting_changed(self.id_data.walker, context)
 
 
 def _style_property(p):
