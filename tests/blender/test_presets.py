@@ -2,7 +2,6 @@
 a malformed preset is refused whole with a message naming the file and the key, and the user's
 own presets are saved to, listed from and removed from Blender's user config folder."""
 import math
-import sys
 from pathlib import Path
 
 import blender_setup
@@ -11,8 +10,8 @@ import pytest
 
 from walker.presets.loader import load_style, parameters, shipped_styles
 
-UI = sys.modules[f"{blender_setup.MODULE}.walker_addon.presets_ui"]
-PROPS = sys.modules[f"{blender_setup.MODULE}.walker_addon.props"]
+UI = blender_setup.walker_module("walker_addon.presets_ui")
+PROPS = blender_setup.walker_module("walker_addon.props")
 
 
 @pytest.fixture
