@@ -1,0 +1,64 @@
+"""Latency of one style-slider change on a 20-step walk over a floor (re-synthesis and bake
+through pipeline.generate_walk, as the live update runs it) beside a full first generate, in real
+bpy, with what the pipeline's caches re-used.
+
+    python bench/bench_live.py
+"""
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import Course, blender, blender_course, leave, median_time, ms, print_table  # noqa: E402
+
+ROUTE = 14.0  # m of floor: 20 steps at 1.33 m/s
+SLIDERS = ("arm_swing", "knee_stance")  # an upper-body slider, then one the legs feel
+REPEAT = 7
+FRAME_BUDGET = 1 / 30
+
+
+def main():
+    bpy = blender()
+    from walker.walker_addon import bake, pipeline
+
+    rig = blender_course(bpy, Course(0, flat=ROUTE))
+    scene = bpy.context.scene
+    settings = rig.walker
+    first_s, (motion, _) = median_time(lambda: pipeline.generate_walk(scene, rig), REPEAT,
+                                       before=pipeline.clear_caches)
+    inputs = pipeline.gather(scene, rig)
+    bake_s, _ = median_time(lambda: bake.bake_motion(rig, motion, inputs.mapping, inputs.C,
+                                                     inputs.s, settings.frame_start), REPEAT)
+    rows = [(f"first generate + bake ({motion.plan.steps} steps, {motion.frames} frames)",
+             f"{ms(first_s)} ({first_s / FRAME_BUDGET:.1f} frames at 30 fps)"),
+            ("  of which the bake alone", ms(bake_s))]
+    for name in SLIDERS:
+        before = counts(pipeline.cache_for(rig))
+        values = iter([getattr(settings, name) * f for f in (0.6, 1.0) * REPEAT])
+
+        def change():
+            setattr(settings, name, next(values))
+
+        seconds, _ = median_time(lambda: pipeline.generate_walk(scene, rig), REPEAT, before=change)
+        ran = {k: v - before[k] for k, v in counts(pipeline.cache_for(rig)).items()}
+        rows.append((f"'{name}' change: re-synthesis + bake", f"{ms(seconds)} "
+                     f"({seconds / FRAME_BUDGET:.2f} of a 30 fps frame, {first_s / seconds:.1f}x "
+                     "faster than the first)"))
+        rows.append((f"  ran again over {REPEAT} changes", ", ".join(
+            f"{k} {v}" for k, v in ran.items() if v) + "; " + reused(ran)))
+    print_table(f"Live slider change on a {ROUTE:.0f} m walk (median of {REPEAT})", rows)
+    leave(bpy)
+
+
+def counts(cache) -> dict:
+    """How often each adapter (route, terrain, rig) and engine stage has really run."""
+    return {**{f"adapt {k}": v for k, v in cache.stats.items()}, **cache.walker.stats}
+
+
+def reused(ran: dict) -> str:
+    kept = [k for k in ("adapt route", "adapt terrain", "adapt rig", "plans", "lower_bodies")
+            if ran.get(k) == 0]
+    return "re-used: " + (", ".join(kept) if kept else "nothing")
+
+
+if __name__ == "__main__":
+    main()
