@@ -7,19 +7,16 @@ target rig's measured geometry, so the same code drives any armature.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import numpy as np
 
 from .skeleton import RigGeometry
-from .transforms import normalize
+from .transforms import dot, norm, normalize
 
 REST_FORWARD = np.array([0.0, -1.0, 0.0])
 REST_UP = np.array([0.0, 0.0, 1.0])
 MAX_REACH = 0.9999  # of thigh + shin: a locked-straight knee is a singular, popping pose
-
-
-def _dot(a, b):
-    return np.sum(a * b, axis=-1)
 
 
 @dataclass
@@ -52,14 +49,21 @@ class LegRest:
         return MAX_REACH * (self.thigh + self.shin)
 
 
+def legs_by_side(legs, side):
+    """The two legs' lengths and rest angles as arrays picked by `side` (0 left, 1 right, any
+    shape), for two_bone and leg_angles_axes on many targets of both legs at once."""
+    return SimpleNamespace(**{name: np.array([getattr(leg, name) for leg in legs])[side]
+                              for name in ("thigh", "shin", "reach", "knee_rest", "ankle_rest")})
+
+
 def _hinge(u, forward):
     """Knee hinge axis: normal of the plane through the hip-ankle line and `forward`."""
-    w = normalize(forward - _dot(forward, u)[..., None] * u)
+    w = normalize(forward - dot(forward, u)[..., None] * u)
     return normalize(np.cross(u, w))
 
 
 def _frame(direction, hinge):
-    hinge = normalize(hinge - _dot(hinge, direction)[..., None] * direction)
+    hinge = normalize(hinge - dot(hinge, direction)[..., None] * direction)
     return np.stack([direction, hinge, np.cross(direction, hinge)], axis=-1)
 
 
@@ -101,13 +105,13 @@ def two_bone(a, b, reach, hip, ankle, forward, soft=1.0):
     the targets' leading axes)."""
     a, b, reach = (np.asarray(x, float) for x in (a, b, reach))
     v = ankle - hip
-    d = np.sqrt(np.sum(v * v, axis=-1))
+    d = norm(v)
     d_leg = soft_reach(d, reach, np.asarray(soft, float))
     reached = d_leg >= d - 1e-9
     dc = np.clip(d_leg, np.abs(a - b) + 1e-6, reach)
     u = v / np.maximum(d, 1e-9)[..., None]
-    w = forward - np.sum(forward * u, axis=-1)[..., None] * u  # towards forward, across hip-ankle
-    w = w / np.maximum(np.sqrt(np.sum(w * w, axis=-1)), 1e-12)[..., None]
+    w = forward - dot(forward, u)[..., None] * u  # towards forward, across hip-ankle
+    w = w / np.maximum(norm(w), 1e-12)[..., None]
     cos_b = np.clip((a * a + dc * dc - b * b) / (2 * a * dc), -1.0, 1.0)
     knee = hip + a[..., None] * (cos_b[..., None] * u + np.sqrt(1 - cos_b ** 2)[..., None] * w)
     return knee, _cross(u, w), u, dc, reached
@@ -148,12 +152,12 @@ def leg_angles_axes(leg, hip, knee, ankle, pelvis_fwd, pelvis_up, foot_fwd, foot
     """leg_angles with the pelvis' and the foot's forward and up axes given (hot path); `leg`
     needs only knee_rest and ankle_rest (scalars or arrays)."""
     thigh = knee - hip
-    thigh = thigh / np.sqrt(np.sum(thigh * thigh, axis=-1))[..., None]
+    thigh = thigh / norm(thigh)[..., None]
     shank = ankle - knee
-    shank = shank / np.sqrt(np.sum(shank * shank, axis=-1))[..., None]
-    hip_flex = np.arctan2(_dot(thigh, pelvis_fwd), -_dot(thigh, pelvis_up))
-    knee_flex = np.arccos(np.clip(_dot(thigh, shank), -1.0, 1.0)) - leg.knee_rest
-    ankle_dorsi = np.arctan2(-_dot(shank, foot_fwd), -_dot(shank, foot_up)) - leg.ankle_rest
+    shank = shank / norm(shank)[..., None]
+    hip_flex = np.arctan2(dot(thigh, pelvis_fwd), -dot(thigh, pelvis_up))
+    knee_flex = np.arccos(np.clip(dot(thigh, shank), -1.0, 1.0)) - leg.knee_rest
+    ankle_dorsi = np.arctan2(-dot(shank, foot_fwd), -dot(shank, foot_up)) - leg.ankle_rest
     return hip_flex, knee_flex, ankle_dorsi
 
 

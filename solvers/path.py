@@ -44,6 +44,7 @@ class Path:
             d = np.stack([np.convolve(np.pad(d[:, i], k, mode="edge"), kernel, "valid")
                           for i in range(2)], 1)
         self._tangent = d / np.linalg.norm(d, axis=1, keepdims=True)
+        self._point_tangent = None
         self._heading = np.unwrap(np.arctan2(self._tangent[:, 1], self._tangent[:, 0]))
 
     @staticmethod
@@ -80,8 +81,14 @@ class Path:
         return np.stack([-t[..., 1], t[..., 0]], -1)
 
     def to_world_xy(self, s, lateral):
-        """Point `lateral` metres to the left of the route at distance `s`."""
-        return self.point(s) + np.asarray(lateral, float)[..., None] * self.left(s)
+        """Point `lateral` metres to the left of the route at distance `s` (one table lookup
+        for point and tangent: the valley search calls this on every candidate)."""
+        if self._point_tangent is None:
+            self._point_tangent = np.concatenate([self.xy, self._tangent], axis=1)
+        pt = self._lookup(self._point_tangent, s)
+        tx, ty = pt[..., 2], pt[..., 3]
+        k = np.asarray(lateral, float) / np.sqrt(tx * tx + ty * ty)
+        return np.stack([pt[..., 0] - k * ty, pt[..., 1] + k * tx], axis=-1)
 
     def distance(self, xy):
         """Horizontal distance from each point (..., 2) to the route polyline."""

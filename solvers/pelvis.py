@@ -21,17 +21,16 @@ segments' inner end points rigidly, so a candidate curve is base + δ · basis w
 from __future__ import annotations
 
 from dataclasses import dataclass, fields, replace
-from types import SimpleNamespace
 
 import numpy as np
 
-from .bezier import LINEAR, Profile, cubic, handles
+from .bezier import Profile, cubic, handles
 from .determinants import END, MDS, MS, START, Determinants
-from .ik import LegRest, body_axes, knee_direction, knee_hip_distance, leg_angles_axes, two_bone
+from .ik import body_axes, knee_direction, knee_hip_distance, leg_angles_axes, legs_by_side, two_bone
 from .planner import Plan
-from .skeleton import RigGeometry, SIDES
+from .skeleton import RigGeometry
 from .stance import StanceModel
-from .transforms import body_rotation
+from .transforms import body_rotation, norm
 
 GRID = 5  # cells per side, per level (figure 5)
 DEPTH = 0.038  # area A reaches this share of the leg length (3.5 cm at 1.75 m) below the lower
@@ -288,9 +287,7 @@ def valley_scores(model: PelvisModel, vp: ValleyProblem, legs, weights, cand_s, 
     xy = model.plan.path.to_world_xy(s, np.broadcast_to(vp.base[:, None, ..., 1], s.shape))
     hip = np.concatenate([xy, z[..., None]], axis=-1) + vp.hip_offset[:, None]
     ankle = np.broadcast_to(vp.ankle[:, None], hip.shape)
-    per_leg = {name: np.array([getattr(leg, name) for leg in legs])[vp.leg_side][:, None, :, None]
-               for name in ("thigh", "shin", "reach", "knee_rest", "ankle_rest")}
-    leg = SimpleNamespace(**per_leg)
+    leg = legs_by_side(legs, vp.leg_side[:, None, :, None])
     # soft IK: near full extension the knee eases instead of locking, so the score varies
     # smoothly with the candidate (a locked knee makes eq. 3 jump between neighbouring cells)
     knee = two_bone(leg.thigh, leg.shin, leg.reach, hip, ankle,
@@ -304,7 +301,7 @@ def valley_scores(model: PelvisModel, vp: ValleyProblem, legs, weights, cand_s, 
         score = score + wgt * np.sum(acc ** 2 * h, axis=-1)  # (n, C, 2)
     # out of reach: beyond the slack the final reach check absorbs, the candidate drops;
     # within it, a steep penalty keeps the search in the reachable part of A
-    excess = np.max(np.sqrt(np.sum((hip - ankle) ** 2, axis=-1)) / leg.reach, axis=-1) - 1.0
+    excess = np.max(norm(hip - ankle) / leg.reach, axis=-1) - 1.0
     score = score + REACH_PENALTY * np.maximum(excess, 0.0) ** 2
     return np.where(excess > REACH_SLACK, np.inf, score).sum(axis=2)
 

@@ -20,10 +20,10 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .ik import LegRest, knee_direction, knee_position, leg_angles
+from .ik import body_axes, knee_direction, leg_angles_axes, legs_by_side, two_bone
 from .planner import Plan
 from .skeleton import RigGeometry, SIDES
-from .transforms import REST_TO_TRAVEL, about_point, apply, body_rotation, rot_x, rot_y, rot_z, surface_angles
+from .transforms import REST_TO_TRAVEL, about_point, body_rotation, norm, rot_x, rot_y, rot_z, surface_angles
 
 
 REACH_MARGIN = 0.99  # contact events keep the leg this far inside its reach
@@ -180,7 +180,8 @@ class StanceModel:
         return t_foot, t_toe
 
     def ankle(self, k, phi):
-        """World ankle of footprint(s) k at foot angle(s) φ (the transforms' hot path)."""
+        """World ankle of footprint(s) k at foot angle(s) φ, k broadcasting with φ (the
+        transforms' hot path)."""
         k = np.asarray(k)
         phi = np.asarray(phi, float)
         origin_rest, heel, mtp, ankle = (self._rest(k, n) for n in ("origin", "heel", "mtp", "ankle"))
@@ -189,7 +190,7 @@ class StanceModel:
         c, s = np.cos(phi), np.sin(phi)  # rot_x(-φ) applied to r
         pitched = np.stack([r[..., 0], c * r[..., 1] + s * r[..., 2], -s * r[..., 1] + c * r[..., 2]], -1)
         local = pivot - origin_rest + pitched
-        return self.plan.position[k] + np.einsum("...ij,...j->...i", self.plane_rotation(k), local)
+        return self.plan.position[k] + (self.plane_rotation(k) @ local[..., None])[..., 0]
 
     # --- contact events driven by reach ------------------------------------------------------
     def with_reach_events(self, legs, hip_at, samples: int = 24, candidates: int = 24) -> "StanceModel":
@@ -228,13 +229,11 @@ class StanceModel:
         hip, _ = hip_at(np.repeat(k, samples), t.ravel())
         hip = hip.reshape(len(k), 1, samples, 3)
         reach = np.array([REACH_MARGIN * leg.reach for leg in legs])[p.side[k]]
-        # every candidate at once: (footprints, candidates, samples)
-        kk = np.broadcast_to(k[:, None, None], (len(k), candidates, samples))
-        tt = np.broadcast_to(t[:, None, :], kk.shape)
-        trial = options[:, :, None] * np.ones(samples)
+        # every candidate at once: (footprints, candidates, samples), by broadcasting
+        kk, tt, trial = k[:, None, None], t[:, None, :], options[:, :, None]
         events = (p.foot_flat[kk], trial) if which == "push" else (trial, p.heel_off[kk])
         ankle = self.ankle(kk, self.angle(kk, tt, events))
-        excess = np.max(np.linalg.norm(hip - ankle, axis=-1), axis=-1) - reach[:, None]
+        excess = np.max(norm(hip - ankle), axis=-1) - reach[:, None]
         ok = excess <= 1e-9
         # the first feasible option; where none is, the one that overreaches least
         pick = np.where(ok.any(axis=1), np.argmax(ok, axis=1), np.argmin(excess, axis=1))
@@ -260,7 +259,7 @@ class StanceModel:
                                              ankle_lift_off, -np.radians(75.0), 0.0, REACH_MARGIN)
         return StanceModel(p, self.feet, self.yaw, self.pitch, self.roll, place_on, lift_off)
 
-    def _solve(self, legs, hip_at, k, t, target, lo, hi, margin, grid=33, refinements=2):
+    def _solve(self, legs, hip_at, k, t, target, lo, hi, margin, grid=48, refinements=1):
         """φ in [lo, hi] with the ankle dorsiflexion at `target`, among the angles at which the
         leg reaches the ankle (tilting the foot about the heel or ball brings the ankle nearer
         the hip, so reachability bounds φ on one side); the reachable angle closest to the target
@@ -268,25 +267,18 @@ class StanceModel:
         lo = np.broadcast_to(np.asarray(lo, float), k.shape).copy()
         hi = np.broadcast_to(np.asarray(hi, float), k.shape).copy()
         hip, pelvis_rot = hip_at(k, t)
-        side = self.plan.side[k]
+        h = hip[:, None]
+        pelvis_axes = [a[:, None] for a in body_axes(pelvis_rot)]
+        leg = legs_by_side(legs, self.plan.side[k][:, None])
         rows = np.arange(len(k))
 
         def measure(phi):  # phi (n, G) -> residual, overreach (n, G)
-            kk = np.broadcast_to(k[:, None], phi.shape)
-            t_foot, _ = self.transforms(kk, phi)
-            dorsi, over = np.empty(phi.shape), np.empty(phi.shape)
-            for s_idx, leg in enumerate(legs):
-                m = side == s_idx
-                if not m.any():
-                    continue
-                tf = t_foot[m]
-                ankle = apply(tf, leg.ankle)
-                h = np.broadcast_to(hip[m][:, None], ankle.shape)
-                knee = knee_position(leg, h, ankle, knee_direction(tf[..., :3, :3]))[0]
-                rot = np.broadcast_to(pelvis_rot[m][:, None], tf[..., :3, :3].shape)
-                dorsi[m] = leg_angles(leg, h, knee, ankle, rot, tf[..., :3, :3])[2]
-                over[m] = np.linalg.norm(h - ankle, axis=-1) - margin * leg.reach
-            return dorsi - target, over
+            kk = k[:, None]
+            ankle = self.ankle(kk, phi)
+            r_foot = self.plane_rotation(kk) @ rot_x(-phi)
+            knee = two_bone(leg.thigh, leg.shin, leg.reach, h, ankle, knee_direction(r_foot))[0]
+            dorsi = leg_angles_axes(leg, h, knee, ankle, *pelvis_axes, *body_axes(r_foot))[2]
+            return dorsi - target, norm(h - ankle) - margin * leg.reach
 
         best = 0.5 * (lo + hi)
         for _ in range(refinements + 1):

@@ -183,11 +183,9 @@ class SwingModel:
         delta = (a3 - a0)[..., :2]
         lead, trail = self.warp[i, 0], self.warp[i, 1]
         span = 1.0 - lead - trail
-        r_in, dr_in = _round_ramp(tau - lead, WARP_ROUND * lead)
-        r_out, dr_out = _round_ramp(tau - (1.0 - trail), WARP_ROUND * trail)
-        w = (r_in - r_out) / span  # 0 .. 1, flat before `lead` and after 1 - `trail`
-        dw0 = (dr_in - dr_out) / span
-        w, dw = np.clip(w, 0.0, 1.0), dw0
+        r_in, _ = _round_ramp(tau - lead, WARP_ROUND * lead)
+        r_out, _ = _round_ramp(tau - (1.0 - trail), WARP_ROUND * trail)
+        w = np.clip((r_in - r_out) / span, 0.0, 1.0)  # 0 .. 1, flat before `lead` and after 1 - `trail`
         base = a0[..., :2] + delta * self.profile.D(w)[..., None]
         d0 = self.profile.f(0.0) * np.where(lead > 0, 0.0, 1.0 / span)
         d1 = self.profile.f(1.0) * np.where(trail > 0, 0.0, 1.0 / span)
@@ -341,11 +339,12 @@ class SwingModel:
         self.clearance = final[:, mid].min(axis=(1, 2))
 
 
-def least_cost(B, G1, G2, w1, w2, x_range, y_range, levels=4, n=21):
+def least_cost(B, G1, G2, w1, w2, x_range, y_range, levels=5, n=9):
     """Per row: minimise w1·x + w2·y subject to G1·x + G2·y >= B, x and y within their ranges.
 
     For a given x the feasible y form an interval (rows with G2 > 0 bound it below, G2 < 0
-    above), so the best y is explicit; x is found on a grid refined `levels` times. Where no
+    above), so the best y is explicit; x is found on a grid refined `levels` times (the cost is
+    convex in x: a minimum over y of a linear objective under linear constraints). Where no
     (x, y) is feasible, the one that violates the constraints least is returned.
     """
     S = len(B)

@@ -16,8 +16,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .bezier import Profile, smoothstep
-from .determinants import MDS, Determinants
-from .errors import UnwalkableError, WalkerError
+from .determinants import Determinants
+from .errors import UnwalkableError
 from .gait import gait_parameters
 from .ik import LegRest, knee_direction, leg_angles, solve_leg
 from .motion import Motion

@@ -74,9 +74,20 @@ def surface_angles(normal, yaw):
     return pitch, roll
 
 
-def normalize(v, axis=-1):
+def dot(a, b):
+    """Dot products over the last axis. A matmul with ones: numpy reduces a length-3 axis
+    several times slower than it multiplies, and these run on every IK sample."""
+    return (a * b) @ np.ones(np.shape(a)[-1])
+
+
+def norm(v):
+    """Lengths of vectors (..., k)."""
+    return np.sqrt(dot(v, v))
+
+
+def normalize(v):
     v = np.asarray(v, float)
-    n = np.linalg.norm(v, axis=axis, keepdims=True)
+    n = norm(v)[..., None]
     return v / np.where(n > 1e-12, n, 1.0)
 
 
@@ -84,8 +95,8 @@ def rotation_between(a, b):
     """Smallest rotation taking unit vectors `a` onto `b` (..., 3) -> (..., 3, 3)."""
     a, b = normalize(a), normalize(b)
     axis = np.cross(a, b)
-    s = np.linalg.norm(axis, axis=-1)
-    c = np.sum(a * b, axis=-1)
+    s = norm(axis)
+    c = dot(a, b)
     # for opposite vectors pick any perpendicular axis
     fallback = np.cross(a, np.array([1.0, 0.0, 0.0]))
     small = np.linalg.norm(fallback, axis=-1, keepdims=True) < 1e-6
