@@ -51,6 +51,22 @@ class WalkRequest:
 # Settings that only move the upper body: changing them keeps the lower body (§6.2)
 UPPER_ONLY = frozenset({"arm_swing", "elbow_flexion", "shoulder_rotation", "shoulder_raise",
                         "torso_tilt", "head_tilt"})
+# Settings that only shape the swing (§5.3): changing them keeps the stance feet and the pelvis
+SWING_ONLY = frozenset({"clearance", "swing_knee"})
+
+
+@dataclass
+class Support:
+    """What the stance legs decide (§5.1, §5.2): stance feet with their contact events, and the
+    pelvis model through the searched valleys."""
+
+    plan: Plan
+    stance: StanceModel
+    model: PelvisModel
+    determinants: Determinants
+    keys: object
+    valleys: np.ndarray
+    valley_scores: np.ndarray
 
 
 @dataclass
@@ -75,9 +91,11 @@ class Walker:
     def __init__(self):
         self._plan_key = None
         self._plan = None
+        self._support_key = None
+        self._support = None
         self._lower_key = None
         self._lower = None
-        self.stats = {"plans": 0, "lower_bodies": 0, "syntheses": 0}
+        self.stats = {"plans": 0, "supports": 0, "lower_bodies": 0, "syntheses": 0}
         self._profiles = {"pelvis": Profile.named("pelvis"), "swing": Profile.named("swing")}
 
     def gait(self, req: WalkRequest):
@@ -103,10 +121,16 @@ class Walker:
         plan = self.plan(req)
         if plan.problems:
             raise UnwalkableError(plan.problems[0].message, plan.problems)
-        lower_style = tuple((k, v) for k, v in req.style.as_dict().items() if k not in UPPER_ONLY)
-        key = (id(plan), id(req.terrain), id(req.rig), req.fps, lower_style)
+        values = req.style.as_dict()
+        support_style = tuple((k, v) for k, v in values.items() if k not in UPPER_ONLY | SWING_ONLY)
+        key = (id(plan), id(req.terrain), id(req.rig), support_style)
+        if key != self._support_key:
+            self._support = _support(plan, req, self._profiles, progress)
+            self._support_key = key
+            self.stats["supports"] += 1
+        key = (id(self._support), req.fps, tuple((k, values[k]) for k in sorted(SWING_ONLY)))
         if key != self._lower_key:
-            self._lower = _lower_body(plan, req, self._profiles, progress)
+            self._lower = _lower_body(self._support, req, self._profiles, progress)
             self._lower_key = key
             self.stats["lower_bodies"] += 1
         self.stats["syntheses"] += 1
@@ -120,8 +144,8 @@ def synthesize(req: WalkRequest) -> Motion:
     return Walker().synthesize(req)
 
 
-def _lower_body(plan: Plan, req: WalkRequest, profiles, progress) -> LowerBody:
-    rig, st, terrain = req.rig, req.style, req.terrain
+def _support(plan: Plan, req: WalkRequest, profiles, progress) -> Support:
+    rig, st = req.rig, req.style
     legs = (LegRest.of(rig, "L"), LegRest.of(rig, "R"))
     hip_center = rig.hip_center
     hip_offsets = np.stack([legs[0].hip - hip_center, legs[1].hip - hip_center])
@@ -148,14 +172,22 @@ def _lower_body(plan: Plan, req: WalkRequest, profiles, progress) -> LowerBody:
                                 np.radians(st.ankle_place_on), np.radians(st.ankle_lift_off))
         progress(0.2)
 
+    # contact events: the heel rises, and the foot comes flat, when the leg's reach needs it
+    stance = stance.with_reach_events(legs, lambda k, t: _hip_of_footprint(model, plan, k, t))
+    return Support(stance.plan, stance, model, dets, keys, chosen, scores)
+
+
+def _lower_body(support: Support, req: WalkRequest, profiles, progress) -> LowerBody:
+    rig, st, terrain = req.rig, req.style, req.terrain
+    plan, model = support.plan, support.model
+    legs = (LegRest.of(rig, "L"), LegRest.of(rig, "R"))
+    hip_center = rig.hip_center
+
     def hips_at(t):
         (pos, rot), _ = model.state(t)
         return model.hips(pos, rot), rot
 
-    # contact events: the heel rises, and the foot comes flat, when the leg's reach needs it
-    stance = stance.with_reach_events(legs, lambda k, t: _hip_of_footprint(model, plan, k, t))
-    plan = stance.plan
-    stance = SwingModel.flat_landings(stance, terrain)
+    stance = SwingModel.flat_landings(support.stance, terrain)
     # §5.3 swing feet
     swing = SwingModel.build(stance, legs, lambda side, t: hips_at(t)[0][..., side, :], terrain,
                              st.clearance, np.radians(st.swing_knee), profiles["swing"])
@@ -192,12 +224,13 @@ def _lower_body(plan: Plan, req: WalkRequest, profiles, progress) -> LowerBody:
         T[:, SEGMENT_INDEX[f"toe.{side}"]] = t_toe
         hip_flex[:, s_idx] = leg_angles(leg, hips[:, s_idx], knee, ankles[:, s_idx], rot, t_foot[:, :3, :3])[0]
     progress(0.8)
-    diagnostics = {"valley_scores": scores, "valleys": chosen, "swing_clearance": swing.clearance,
-                   "swing_heights": swing.heights, "reach_drop_max": float(drop.max(initial=0.0)),
-                   "unreached_frames": int((~reached).sum()), "pelvis_keys": keys,
+    diagnostics = {"valley_scores": support.valley_scores, "valleys": support.valleys,
+                   "swing_clearance": swing.clearance, "swing_heights": swing.heights,
+                   "reach_drop_max": float(drop.max(initial=0.0)),
+                   "unreached_frames": int((~reached).sum()), "pelvis_keys": support.keys,
                    "place_on": stance.place_on, "lift_off": stance.lift_off}
-    return LowerBody(plan, times, T, dets, plan.path.heading(slz[:, 0]), hip_flex, heel_down,
-                     ball_down, diagnostics)
+    return LowerBody(plan, times, T, support.determinants, plan.path.heading(slz[:, 0]), hip_flex,
+                     heel_down, ball_down, diagnostics)
 
 
 def _with_upper_body(lower: LowerBody, req: WalkRequest) -> Motion:
