@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-import bpy
+import bpy  # noqa: F401  (the bpy module provides mathutils)
 from mathutils.geometry import interpolate_bezier
 
 from ..presets.loader import bonemap_names, load_bonemap

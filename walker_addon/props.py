@@ -48,11 +48,13 @@ def _style_property(p):
 
 
 def style_values(settings) -> dict:
-    """The style sliders as the engine's Style wants them (angles in degrees)."""
+    """The style sliders as the engine's Style wants them (angles in degrees). Clamped to the
+    table's range: a slider at its limit stores float32 radians, a hair beyond it in degrees."""
     out = {}
     for name, p in parameters().items():
         value = getattr(settings, name)
-        out[name] = math.degrees(value) if p.kind == "angle" else float(value)
+        value = math.degrees(value) if p.kind == "angle" else float(value)
+        out[name] = min(max(value, p.min), p.max)
     return out
 
 

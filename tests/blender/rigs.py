@@ -2,7 +2,7 @@
 import math
 
 import bpy
-from mathutils import Matrix, Vector
+from mathutils import Vector
 
 
 def mixamo_like(height=1.80, name="Mixamo Guy"):

@@ -2,7 +2,6 @@
 root motion on the pelvis, the object's transform untouched, the user's own action never
 overwritten without asking, and the settings saved with the .blend."""
 import math
-import sys
 
 import numpy as np
 import pytest

@@ -1,7 +1,6 @@
 """Live update: a changed setting regenerates the walk, re-using what the change does not
 touch (asserted through the pipeline's and the engine's caches), and undo restores the previous
 walk together with the previous settings."""
-import sys
 
 import numpy as np
 

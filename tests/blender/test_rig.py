@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from mathutils import Quaternion, Vector
 
-from walker.solvers.skeleton import (RATIOS, SEGMENTS, SIDE_SIGN, SIDES, RigGeometry,
+from walker.solvers.skeleton import (RATIOS, SEGMENTS, SIDES, RigGeometry,
                                      bone_rest_matrix, walker_human_layout)
 
 HEIGHTS = (1.5, 1.75, 2.0)

@@ -1,7 +1,6 @@
 """The scene adapters: curves to routes, meshes to terrain, armatures to rig geometry — and
 every bad input a clear error that changes nothing."""
 import math
-import sys
 
 import numpy as np
 import pytest

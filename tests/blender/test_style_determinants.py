@@ -1,6 +1,5 @@
 """Gait determinants and upper body (§6.1, §6.2), measured from the baked armature on flat
 ground: the sliders set what they say, and the feet stay planted whatever they are."""
-import sys
 
 import numpy as np
 import pytest
@@ -111,3 +110,25 @@ def test_head_stays_level_while_the_pelvis_tilts():
     assert np.abs(pitch[steady]).max() <= 3.0 and np.abs(roll[steady]).max() <= 3.0
     _, tilt, _ = pelvis_signals(T, motion, rig)
     assert amplitude(tilt[steady]) > 6.0  # while the pelvis really tilts
+
+
+def test_every_slider_at_its_limits_is_a_valid_style():
+    """A slider dragged to its end stores float32 (radians for angles): the walk must still
+    accept it, and a walk at an angle limit bakes."""
+    from walker.presets.loader import parameters
+    from walker.solvers.style import Style
+
+    blender_setup.reset_scene()
+    arm = scenes.walker_human(1.75)
+    props = blender_setup.walker_module("walker_addon.props")
+    for name, p in parameters().items():
+        for limit in (p.min, p.max):
+            props.set_style_values(arm.walker, {name: limit})
+            values = props.style_values(arm.walker)
+            assert abs(values[name] - limit) < 1e-4
+            Style(**values)  # raises on a value outside the table's range
+        props.set_style_values(arm.walker, {name: p.default})
+    scenes.floor()
+    arm.walker.path = scenes.route([(0, 0, 0), (4, 0, 0)])
+    props.set_style_values(arm.walker, {"toe_out": parameters()["toe_out"].max})
+    assert bpy.ops.walker.generate() == {"FINISHED"}, arm.walker.status

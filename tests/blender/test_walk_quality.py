@@ -2,7 +2,6 @@
 armature (pose read back frame by frame), on flat, curved, ramp, stairs and obstacle scenes, on
 Walker Human and on an FBX-style Mixamo rig (other names, Euler bones, T-pose, Y-up in cm under
 a rotated, scaled object)."""
-import sys
 
 import numpy as np
 import pytest
