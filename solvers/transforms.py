@@ -165,9 +165,9 @@ def continuous_quaternions(q, axis=0):
     """Flip signs along `axis` so consecutive quaternions lie in the same hemisphere (no keyframe
     interpolation the long way round)."""
     q = np.moveaxis(np.array(q, float), axis, 0)
-    for i in range(1, len(q)):
-        flip = np.sum(q[i] * q[i - 1], axis=-1) < 0
-        q[i][flip] *= -1.0
+    # each sign is the previous one times the sign of the original neighbours' dot product
+    turns = np.where(dot(q[1:], q[:-1]) < 0, -1.0, 1.0)
+    q[1:] *= np.cumprod(turns, axis=0)[..., None]
     return np.moveaxis(q, 0, axis)
 
 

@@ -13,7 +13,7 @@ import blender_setup
 import bpy
 import numpy as np
 import pytest
-from test_cli_usage import error_line, sha256
+from conftest import error_line, sha256
 
 cli = importlib.import_module(blender_setup.MODULE + ".walker_addon.cli")
 bake = importlib.import_module(blender_setup.MODULE + ".walker_addon.bake")
@@ -192,3 +192,33 @@ def test_blender_door_bakes_the_loaded_file(blend, tmp_path, capsys):
         blender_setup.reset_scene()
     assert sha256(source) == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out.blend", "two.blend"]
+
+
+def test_blender_door_passes_speed_start_and_replace_on_and_writes_nothing(blend, tmp_path, capsys):
+    """--speed, --frame-start and --replace-action reach the bake; without --output or --save
+    the file on disk is left alone."""
+    source = blend()
+    before = sha256(source)
+    bpy.ops.wm.open_mainfile(filepath=str(source))
+    try:
+        rig = bpy.data.objects["A"]
+        user = bpy.data.actions.new("Hand keyed")
+        rig.animation_data_create().action = user
+        assert cli.main(["bake", "--armature", "A", "--speed", "1.0"], blend_loaded=True) == 1
+        assert "Hand keyed" in capsys.readouterr().err and rig.animation_data.action == user
+        assert cli.main(["bake", "--armature", "A", "--replace-action"], blend_loaded=True) == 0
+        default = baked_frames(capsys.readouterr().out, "A")
+        assert user.use_fake_user and rig.animation_data.action != user  # kept, not overwritten
+        args = ["bake", "--armature", "A", "--speed", "1.0", "--frame-start", "10"]
+        assert cli.main(args, blend_loaded=True) == 0
+        out = capsys.readouterr().out
+        assert "nothing written (use --output or --save)" in out
+        last = int(re.search(r"^walker: A: baked frames 10-(\d+)$", out, re.M).group(1))
+        fcurves = bake._fcurves(rig.animation_data.action, rig)[0]
+        frames = sorted({round(k.co[0]) for fc in fcurves for k in fc.keyframe_points})
+        assert frames == list(range(10, last + 1))
+        assert len(frames) > 1.15 * default  # 1.0 m/s takes longer than the 1.33 m/s default
+    finally:
+        blender_setup.reset_scene()
+    assert sha256(source) == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["two.blend"]
