@@ -3,9 +3,9 @@
 `register()`/`unregister()` are called by the extension entry point (the repository root's
 `__init__.py`) and by the CLI; both are idempotent so enable → disable → enable is clean.
 """
-from . import cli, live, menus, modules_ui, overlay, panel, presets_ui, props
+from . import cli, live, menus, modules_ui, overlay, panel, pipeline, presets_ui, props
 
-_MODULES = (props, panel, presets_ui, modules_ui, menus, overlay, live, cli)
+_MODULES = (props, panel, presets_ui, modules_ui, menus, pipeline, overlay, live, cli)
 
 
 def register():

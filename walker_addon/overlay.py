@@ -106,7 +106,17 @@ def _on_depsgraph(scene, depsgraph):
         bpy.app.timers.register(_refresh, first_interval=0.1)
 
 
+@bpy.app.handlers.persistent
+def _on_load(*_):
+    """A file is being loaded: plans shown for the old file's armatures must not reappear on
+    same-named armatures of the new one."""
+    _PLANS.clear()
+    _pending.clear()
+
+
 def register():
+    if _on_load not in bpy.app.handlers.load_pre:
+        bpy.app.handlers.load_pre.append(_on_load)
     if _handles["draw"] is None:
         _handles["draw"] = bpy.types.SpaceView3D.draw_handler_add(_draw, (), "WINDOW", "POST_VIEW")
     if _on_depsgraph not in bpy.app.handlers.depsgraph_update_post:
@@ -114,6 +124,8 @@ def register():
 
 
 def unregister():
+    if _on_load in bpy.app.handlers.load_pre:
+        bpy.app.handlers.load_pre.remove(_on_load)
     if _handles["draw"] is not None:
         bpy.types.SpaceView3D.draw_handler_remove(_handles["draw"], "WINDOW")
         _handles["draw"] = None

@@ -126,6 +126,21 @@ def test_moving_the_route_refreshes_the_shown_plan(rig):
     assert np.allclose(after - before, (0.0, 0.5, 0.0), atol=1e-6)
 
 
+def test_loading_a_file_forgets_the_old_files_plans_and_caches(rig, tmp_path):
+    """A same-named armature in the next file must not show the old file's footprints, and the
+    old file's cached engines are let go."""
+    overlay, pipeline = addon("overlay"), addon("pipeline")
+    assert bpy.ops.walker.plan_footprints() == {"FINISHED"}
+    assert overlay.shown_plan(rig) is not None and pipeline._CACHES
+    name = rig.name
+    blender_setup.reset_scene()  # loads the empty startup file
+    scenes.floor()
+    other = scenes.walker_human()
+    assert other.name == name
+    assert overlay.shown_plan(other) is None
+    assert not pipeline._CACHES
+
+
 # --- Edit Footprints ----------------------------------------------------------------------
 
 def footprint_empties(rig):
