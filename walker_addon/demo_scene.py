@@ -12,7 +12,6 @@ import math
 import os
 import sys
 import tempfile
-import uuid
 
 import bmesh
 import bpy
@@ -20,7 +19,7 @@ import numpy as np
 from mathutils import Vector
 
 from ..solvers.errors import WalkerError
-from .fileio import save_blend_atomic, save_render_atomic
+from .fileio import save_blend_atomic, save_pixels_atomic, save_render_atomic
 from .pipeline import generate_walk
 
 BLEND_NAME = "walker_demo.blend"
@@ -132,7 +131,7 @@ def render_contact_sheet(scene, camera, frames, path) -> str:
         (scene.camera, frame, render.resolution_x, render.resolution_y,
          render.resolution_percentage, render.use_stamp) = kept
         scene.frame_set(frame)
-    return _save_pixels_atomic(_tiled(tiles, SHEET_COLUMNS), path)
+    return save_pixels_atomic(_tiled(tiles, SHEET_COLUMNS), path)
 
 
 def _stamp_frame_numbers(render):
@@ -172,27 +171,6 @@ def _tiled(tiles, columns) -> np.ndarray:
         y, x = GUTTER + (i // columns) * (h + GUTTER), GUTTER + (i % columns) * (w + GUTTER)
         sheet[y:y + h, x:x + w] = tile[::-1]
     return sheet[::-1]
-
-
-def _save_pixels_atomic(pixels, path) -> str:
-    """Write (h, w, 4) pixels as a PNG to `path` through a temporary file in the same folder."""
-    path = os.path.abspath(path)
-    h, w = pixels.shape[:2]
-    tmp = os.path.join(os.path.dirname(path), f".{uuid.uuid4().hex[:12]}.tmp.png")
-    image = bpy.data.images.new(os.path.basename(path), w, h, alpha=True)
-    try:
-        image.pixels.foreach_set(np.ascontiguousarray(pixels).ravel())
-        image.filepath_raw = tmp
-        image.file_format = "PNG"
-        image.save()
-        os.replace(tmp, path)
-    except (RuntimeError, OSError) as err:
-        raise WalkerError(f"cannot write '{path}': {str(err).strip()}") from None
-    finally:
-        bpy.data.images.remove(image)
-        if os.path.exists(tmp):
-            os.remove(tmp)
-    return path
 
 
 def _stair_profile(up: bool):

@@ -1,10 +1,12 @@
-"""Reading and writing .blend files for the CLI: clear one-sentence errors, atomic writes."""
+"""Reading and writing .blend files and images for the CLI: clear one-sentence errors, atomic
+writes."""
 from __future__ import annotations
 
 import os
 import uuid
 
 import bpy
+import numpy as np
 
 from ..solvers.errors import WalkerError
 
@@ -80,6 +82,27 @@ def save_render_atomic(scene, path: str) -> str:
     except (RuntimeError, OSError) as err:
         raise WalkerError(f"cannot render '{path}': {str(err).strip()}") from None
     finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+    return path
+
+
+def save_pixels_atomic(pixels, path) -> str:
+    """Write (h, w, 4) pixels as a PNG to `path` through a temporary file in the same folder."""
+    path = os.path.abspath(path)
+    h, w = pixels.shape[:2]
+    tmp = os.path.join(os.path.dirname(path), f".{uuid.uuid4().hex[:12]}.tmp.png")
+    image = bpy.data.images.new(os.path.basename(path), w, h, alpha=True)
+    try:
+        image.pixels.foreach_set(np.ascontiguousarray(pixels).ravel())
+        image.filepath_raw = tmp
+        image.file_format = "PNG"
+        image.save()
+        os.replace(tmp, path)
+    except (RuntimeError, OSError) as err:
+        raise WalkerError(f"cannot write '{path}': {str(err).strip()}") from None
+    finally:
+        bpy.data.images.remove(image)
         if os.path.exists(tmp):
             os.remove(tmp)
     return path
