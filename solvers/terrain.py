@@ -160,16 +160,31 @@ class MeshTerrain(Terrain):
         order = np.argsort(cell_id, kind="stable")
         self._cell_tris = tri_id[order]
         self._cell_start = np.searchsorted(cell_id[order], np.arange(self.shape[0] * self.shape[1] + 1))
-        # barycentric set-up per triangle
+        # barycentric set-up per triangle, one row each (a query gathers it once): corner a,
+        # the rows turning (p - a) into (u, v), and z at a with its rises along both edges.
+        # |normal z| > min_normal_z keeps the projected determinant away from zero.
         a = tri[:, 0, :2]
         v0, v1 = tri[:, 1, :2] - a, tri[:, 2, :2] - a
         det = v0[:, 0] * v1[:, 1] - v0[:, 1] * v1[:, 0]
-        self._a, self._v0, self._v1, self._det = a, v0, v1, det
-        self._z = tri[:, :, 2]
+        z = tri[:, :, 2]
+        self._rows = np.column_stack([a, v1[:, 1] / det, -v1[:, 0] / det, -v0[:, 1] / det,
+                                      v0[:, 0] / det, z[:, 0], z[:, 1] - z[:, 0], z[:, 2] - z[:, 0]])
         self.bounds = (self.origin, self.origin + extent)
 
+    CHUNK = 4096  # query points per pass: keeps the per-candidate arrays in cache
+
     def _query(self, xy, below=None):
+        """(highest hit z or -inf, its triangle or -1) per query point."""
         q = np.asarray(xy, float).reshape(-1, 2)
+        lim = None if below is None else \
+            np.broadcast_to(np.asarray(below, float), np.shape(xy)[:-1]).reshape(-1)
+        if len(q) <= self.CHUNK:
+            return self._query_chunk(q, lim)
+        parts = [self._query_chunk(q[i:i + self.CHUNK], None if lim is None else lim[i:i + self.CHUNK])
+                 for i in range(0, len(q), self.CHUNK)]
+        return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
+
+    def _query_chunk(self, q, lim):
         ij = np.floor((q - self.origin) / self.cell).astype(int)
         inside = np.all((ij >= 0) & (ij < self.shape), axis=1)
         cid = np.where(inside, ij[:, 0] * self.shape[1] + ij[:, 1], 0)
@@ -178,20 +193,20 @@ class MeshTerrain(Terrain):
         point = np.repeat(np.arange(len(q)), counts)
         k = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
         t = self._cell_tris[start[point] + k]
-        p = q[point] - self._a[t]
-        det = self._det[t]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            u = (p[:, 0] * self._v1[t, 1] - p[:, 1] * self._v1[t, 0]) / det
-            v = (self._v0[t, 0] * p[:, 1] - self._v0[t, 1] * p[:, 0]) / det
+        r = self._rows[t]
+        px, py = q[point, 0] - r[:, 0], q[point, 1] - r[:, 1]
+        u = px * r[:, 2] + py * r[:, 3]
+        v = px * r[:, 4] + py * r[:, 5]
         eps = 1e-9
-        hit = (u >= -eps) & (v >= -eps) & (u + v <= 1 + eps) & (np.abs(det) > 1e-14)
-        z = self._z[t, 0] + u * (self._z[t, 1] - self._z[t, 0]) + v * (self._z[t, 2] - self._z[t, 0])
-        if below is not None:
-            lim = np.broadcast_to(np.asarray(below, float), np.shape(xy)[:-1]).reshape(-1)
+        hit = (u >= -eps) & (v >= -eps) & (u + v <= 1 + eps)
+        z = r[:, 6] + u * r[:, 7] + v * r[:, 8]
+        if lim is not None:
             hit &= z <= lim[point] + 1e-6
         z = np.where(hit, z, -np.inf)
         best_z = np.full(len(q), -np.inf)
-        np.maximum.at(best_z, point, z)
+        has = counts > 0  # candidates are grouped by point, in order: reduce each group
+        if has.any():
+            best_z[has] = np.maximum.reduceat(z, (np.cumsum(counts) - counts)[has])
         winner = np.full(len(q), -1)
         is_best = hit & (z == best_z[point])
         winner[point[is_best]] = t[is_best]
