@@ -11,7 +11,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import Course, blender, blender_course, leave, median_time, ms, print_table  # noqa: E402
 
 ROUTE = 14.0  # m of floor: 20 steps at 1.33 m/s
-SLIDERS = ("arm_swing", "knee_stance")  # an upper-body slider, then one the legs feel
+# an upper-body slider, a swing slider (stance feet and pelvis kept), one the whole lower body feels
+SLIDERS = ("arm_swing", "clearance", "knee_stance")
 REPEAT = 7
 FRAME_BUDGET = 1 / 30
 
@@ -55,7 +56,7 @@ def counts(cache) -> dict:
 
 
 def reused(ran: dict) -> str:
-    kept = [k for k in ("adapt route", "adapt terrain", "adapt rig", "plans", "lower_bodies")
+    kept = [k for k in ("adapt route", "adapt terrain", "adapt rig", "plans", "supports", "lower_bodies")
             if ran.get(k) == 0]
     return "re-used: " + (", ".join(kept) if kept else "nothing")
 

@@ -134,6 +134,15 @@ def invert_rigid(transform):
     return rigid(r, -np.einsum("...ij,...j->...i", r, transform[..., :3, 3]))
 
 
+def relative_rigid(parent, child):
+    """parent⁻¹ · child for rigid transforms, the translations subtracted before rotating: far
+    from the origin this keeps the relative offset exact (a general inverse, or a transposed
+    rotation times a large translation, would leave roundoff of the distance's size)."""
+    r = np.swapaxes(parent[..., :3, :3], -1, -2)
+    offset = child[..., :3, 3] - parent[..., :3, 3]
+    return rigid(r @ child[..., :3, :3], (r @ offset[..., None])[..., 0])
+
+
 def quaternion_from_matrix(m):
     """(..., 3, 3) rotation matrices -> (..., 4) unit quaternions (w, x, y, z), w >= 0."""
     m = np.asarray(m, float)

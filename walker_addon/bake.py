@@ -18,7 +18,7 @@ import bpy
 from ..solvers.errors import WalkerError
 from ..solvers.motion import Motion
 from ..solvers.skeleton import SEGMENTS
-from ..solvers.transforms import continuous_quaternions, quaternion_from_matrix
+from ..solvers.transforms import continuous_quaternions, quaternion_from_matrix, relative_rigid
 
 WALKER_TAG = "walker_generated"  # custom property on actions Walker made (safe to replace)
 _LINEAR = 1  # Keyframe.interpolation enum value of 'LINEAR'
@@ -37,22 +37,26 @@ def pose_bases(armature, motion: Motion, mapping: dict, C: np.ndarray, s: float)
     G = np.eye(4)
     G[:3, :3] = s * C
     seg_of = {bone: seg for seg, bone in mapping.items()}
-    T = motion.transforms  # (F, 18, 4, 4)
-    D_seg = obj_inv @ T @ G  # (F, 18, 4, 4) armature-space deformation of each segment
-    F = len(T)
-    D = np.empty((F, len(bones), 4, 4))
+    T = motion.transforms  # (F, 18, 4, 4), rigid, world space
     index = {n: i for i, n in enumerate(names)}
-    for i, b in enumerate(bones):  # bones are listed parents first
+    # each bone follows its segment; a bone without one follows its parent (bones are listed
+    # parents first), a root without one stays put (-1)
+    source = np.full(len(bones), -1)
+    for i, b in enumerate(bones):
         if b.name in seg_of:
-            D[:, i] = D_seg[:, SEGMENTS.index(seg_of[b.name])]
+            source[i] = SEGMENTS.index(seg_of[b.name])
         elif b.parent is not None:
-            D[:, i] = D[:, index[b.parent.name]]
-        else:
-            D[:, i] = np.eye(4)
-    rest_inv = np.linalg.inv(rest)
+            source[i] = source[index[b.parent.name]]
     parent = np.array([index[b.parent.name] if b.parent else -1 for b in bones])
-    D_parent = np.where((parent >= 0)[None, :, None, None], D[:, np.maximum(parent, 0)], np.eye(4))
-    basis = rest_inv[None] @ np.linalg.inv(D_parent) @ D @ rest[None]
+    parent_source = np.where(parent >= 0, source[np.maximum(parent, 0)], -1)
+    # D = armature-space deformation obj⁻¹·T·G of a bone; the basis is rest⁻¹·D_parent⁻¹·D·rest,
+    # where D_parent⁻¹·D = G⁻¹·(T_parent⁻¹·T)·G (the object matrix cancels)
+    seg, par = T[:, np.maximum(source, 0)], T[:, np.maximum(parent_source, 0)]
+    relative = np.linalg.inv(G) @ relative_rigid(par, seg) @ G
+    root = obj_inv @ seg @ G
+    D = np.where((parent_source >= 0)[None, :, None, None], relative,
+                 np.where((source >= 0)[None, :, None, None], root, np.eye(4)))
+    basis = np.linalg.inv(rest)[None] @ D @ rest[None]
     return names, basis
 
 
