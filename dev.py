@@ -3,7 +3,7 @@
 
     python3 dev.py demo [--output DIR]   build the demo scene, bake the walk, render previews
     python3 dev.py test [PYTEST ARGS]    engine tests, Blender tests on bpy 5.0.1 and on 4.2 LTS
-    python3 dev.py bench                 print the benchmark figures that the README quotes
+    python3 dev.py bench                 print the benchmark and quality figures the README quotes
     python3 dev.py build                 the extension zip for Blender's Install from Disk (build/)
 
 Needs only Python 3.11 and pip: each environment is a venv beside this file, created on first use
@@ -85,7 +85,7 @@ def cmd_test(args) -> int:
 def cmd_bench(args) -> int:
     python = ensure_env(".venv")
     status = 0
-    for script in sorted((ROOT / "bench").glob("bench_*.py")):
+    for script in [*sorted((ROOT / "bench").glob("bench_*.py")), ROOT / "bench" / "quality.py"]:
         status |= run([python, script, *args])
     return status
 

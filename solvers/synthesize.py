@@ -33,6 +33,10 @@ from .upper_body import upper_body
 
 SEARCH_PASSES = 2
 SWING_SOFT = 0.985  # swing legs ease into extension from this share of their reach (ik.soft_reach)
+# the last shares of a swing: over LANDING_EASE the leg's easing fades out, and over LANDING_REACH
+# the pelvis comes down if the leg could not reach its landing (no foot snap at touch-down)
+LANDING_EASE = 0.3
+LANDING_REACH = 0.1
 
 
 @dataclass
@@ -208,6 +212,7 @@ def _lower_body(support: Support, req: WalkRequest, profiles, progress) -> Lower
     hip_flex = np.zeros((n_frames, 2))
     feet_rest_mtp = (stance.feet[0].mtp, stance.feet[1].mtp)
     reached = np.ones((n_frames, 2), bool)
+    shortfall = np.zeros((n_frames, 2))  # how far an eased swing foot is from its trajectory
     for s_idx, side in enumerate("LR"):
         leg = legs[s_idx]
         t_foot, t_toe = feet[s_idx]
@@ -216,6 +221,7 @@ def _lower_body(support: Support, req: WalkRequest, profiles, progress) -> Lower
                                                              forward, soft[:, s_idx])
         if not reached[:, s_idx].all():  # an eased swing leg: the foot follows the shin
             shin_end = apply(about_point(r_shin, leg.knee, knee), leg.ankle)
+            shortfall[:, s_idx] = np.linalg.norm(shin_end - ankles[:, s_idx], axis=1)
             t_foot = about_point(t_foot[:, :3, :3], leg.ankle, shin_end)
             t_toe = about_point(t_toe[:, :3, :3], feet_rest_mtp[s_idx], apply(t_foot, feet_rest_mtp[s_idx]))
         T[:, SEGMENT_INDEX[f"thigh.{side}"]] = about_point(r_thigh, leg.hip, hips[:, s_idx])
@@ -227,7 +233,8 @@ def _lower_body(support: Support, req: WalkRequest, profiles, progress) -> Lower
     diagnostics = {"valley_scores": support.valley_scores, "valleys": support.valleys,
                    "swing_clearance": swing.clearance, "swing_heights": swing.heights,
                    "reach_drop_max": float(drop.max(initial=0.0)),
-                   "unreached_frames": int((~reached).sum()), "pelvis_keys": support.keys,
+                   "unreached_frames": int((~reached).sum()), "swing_shortfall": shortfall,
+                   "pelvis_keys": support.keys,
                    "place_on": stance.place_on, "lift_off": stance.lift_off}
     return LowerBody(plan, times, T, support.determinants, plan.path.heading(slz[:, 0]), hip_flex,
                      heel_down, ball_down, diagnostics)
@@ -256,7 +263,8 @@ def _hip_of_footprint(model, plan, k, t):
 
 def _feet(plan: Plan, stance: StanceModel, swing: SwingModel, times):
     """Foot and toe transforms of both feet at every frame, contact flags, and how softly each
-    leg may extend (1 = exactly: on the ground; less in swing, see ik.soft_reach)."""
+    leg may extend (1 = exactly: on the ground; less in swing, see ik.soft_reach). `on_ground`
+    also marks the last LANDING_REACH share of each swing: the foot must be reached as it lands."""
     F = len(times)
     feet = []
     heel_down = np.zeros((F, 2), bool)
@@ -278,18 +286,24 @@ def _feet(plan: Plan, stance: StanceModel, swing: SwingModel, times):
             sf, stoe = swing.transforms(idx, times[flying])
             t_foot[flying], t_toe[flying] = sf, stoe
             tau = (times[flying] - swing.t0[idx]) / (swing.t1[idx] - swing.t0[idx])
-            soft[flying, s_idx] = 1.0 - (1.0 - SWING_SOFT) * smoothstep(tau / 0.2)
+            # easing fades in after lift-off and out again before touch-down
+            ease = smoothstep(tau / 0.2) * (1.0 - smoothstep((tau - 1.0 + LANDING_EASE) / LANDING_EASE))
+            soft[flying, s_idx] = 1.0 - (1.0 - SWING_SOFT) * ease
+            ground_soon = ground.copy()
+            ground_soon[flying] = tau >= 1.0 - LANDING_REACH
+        else:
+            ground_soon = ground
         heel_down[:, s_idx] = ground & (times <= plan.heel_off[k])
         ball_down[:, s_idx] = ground & (times >= plan.foot_flat[k])
-        on_ground[:, s_idx] = ground
+        on_ground[:, s_idx] = ground_soon
         feet.append((t_foot, t_toe))
     return feet, heel_down, ball_down, on_ground, soft
 
 
 def _reach_drop(hips, ankles, legs, fps, on_ground, margin=0.998):
-    """How far (m, per frame) the pelvis must come down so the legs on the ground reach their
-    ankles (swinging legs ease instead); smoothed (a widened, blurred envelope that never
-    undercuts the need) so the fix cannot pop."""
+    """How far (m, per frame) the pelvis must come down so the legs on (or landing on) the
+    ground reach their ankles without easing (swinging legs ease instead); smoothed (a widened,
+    blurred envelope that never undercuts the need) so the fix cannot pop."""
     need = np.zeros(len(hips))
     for s_idx, leg in enumerate(legs):
         d = hips[:, s_idx] - ankles[:, s_idx]
@@ -299,7 +313,7 @@ def _reach_drop(hips, ankles, legs, fps, on_ground, margin=0.998):
     need = np.maximum(need, 0.0)
     if not need.any():
         return need
-    w = max(1, int(round(0.15 * fps)))
+    w = max(1, int(round(0.08 * fps)))
     padded = np.pad(need, w, mode="edge")
     env = np.max(np.lib.stride_tricks.sliding_window_view(padded, 2 * w + 1), axis=1)
     kernel = np.hanning(2 * w + 3)[1:-1]

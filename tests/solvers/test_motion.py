@@ -43,7 +43,9 @@ def test_no_pops(rigs, scene):
     for rig in rigs.values():
         m, _ = walk(rig, scene)
         sm = M.smoothness(m.transforms)
-        limit_step, limit_jump = (30.0, 25.0) if scene in LEVEL else (40.0, 40.0)
+        # off level ground the swing knee straightens fast to reach a lower tread or over the
+        # box (it must reach the landing exactly: no foot snap at touch-down)
+        limit_step, limit_jump = (30.0, 25.0) if scene in LEVEL else (45.0, 40.0)
         assert sm["max_step"] <= limit_step, f"a joint turns {sm['max_step']:.0f}° in one frame"
         assert sm["max_jump"] <= limit_jump, f"a joint's rate jumps {sm['max_jump']:.0f}° per frame"
 
@@ -120,3 +122,15 @@ def test_a_change_re_solves_only_the_stages_it_affects(rigs, changes, solved):
     if solved["lower_bodies"]:  # and the change did change the walk
         default = walk(rig, "stairs_up")[0]
         assert np.abs(cached.transforms - default.transforms).max() > 1e-3
+
+
+@pytest.mark.parametrize("scene", sorted(SCENES))
+def test_swing_foot_lands_without_a_snap(rigs, scene):
+    """The frame before heel strike the swing foot is where its trajectory puts it, within 2 mm:
+    a swing leg eased short of its landing would make the foot jump onto the footprint."""
+    for rig in rigs.values():
+        m, _ = walk(rig, scene)
+        shortfall = m.diagnostics["swing_shortfall"]
+        for k in range(2, len(m.plan)):
+            before = int(np.ceil(m.plan.heel_strike[k] * m.fps)) - 1
+            assert shortfall[before, m.plan.side[k]] <= 0.002, (k, shortfall[before].max())

@@ -88,6 +88,30 @@ def test_knee_slider_sets_bounciness():
     assert excursion[2.0] > excursion[20.0]  # and the walk bounces more
 
 
+@pytest.mark.parametrize("rig_name", ["walker_human", "stylised"])
+def test_knee_slider_is_the_knee_at_mid_stance(rig_name):
+    """§5.2: the summit puts the support knee at the slider's flexion at mid-stance: the knee's
+    least flexion while the foot is flat, measured on the motion (120 fps: the heel rises from
+    mid-stance on and the knee with it). Walker Human's reach in late stance keeps its knee from
+    straightening beyond about 12° (README, "Quality")."""
+    from conftest import RIGS
+
+    rig = RIGS[rig_name]()
+    for knee in (0.0, 12.0, 20.0, 30.0):
+        m = Walker().synthesize(WalkRequest(straight(14.0), Flat(), rig, fps=120.0,
+                                            style=Style(knee_stance=knee)))
+        angles = M.joint_angles(m.transforms, rig)
+        flat_knee = []
+        for k in range(3, len(m.plan) - 3):  # walking steps, not starting or stopping
+            flat = (m.times >= m.plan.foot_flat[k]) & (m.times <= m.plan.heel_off[k] + 1e-9)
+            flat_knee.append(angles["LR"[m.plan.side[k]]]["knee"][flat].min())
+        measured = float(np.median(flat_knee))
+        if knee >= 12.0:
+            assert knee - 0.5 <= measured <= knee + 1.5, (knee, measured)
+        else:
+            assert measured <= (13.0 if rig_name == "walker_human" else knee + 1.5), (knee, measured)
+
+
 def test_eq4_pelvis_is_slowest_at_mid_stance_fastest_in_double_support():
     model, _, _ = valley_setup(path=straight(10.0))
     keys = model.curve.keys
