@@ -3,16 +3,41 @@
 `register()`/`unregister()` are called by the extension entry point (the repository root's
 `__init__.py`) and by the CLI; both are idempotent so enable → disable → enable is clean.
 """
+import bpy
+
 from . import cli, live, menus, modules_ui, overlay, panel, pipeline, presets_ui, props
 
-_MODULES = (props, panel, presets_ui, modules_ui, menus, pipeline, overlay, live, cli)
+# panels and menus, parents before their sub-panels
+_CLASSES = (*panel.CLASSES, *presets_ui.CLASSES, *modules_ui.CLASSES)
+
+
+@bpy.app.handlers.persistent
+def _forget_file(*_):
+    """A file is being loaded: its objects are new. Cached engines, shown plans and pending live
+    changes belong to the old file (a same-named armature in the new one is another armature)."""
+    pipeline.clear_caches()
+    overlay.forget()
+    live.forget()
 
 
 def register():
-    for module in _MODULES:
+    props.register()
+    for cls in _CLASSES:
+        if not cls.is_registered:
+            bpy.utils.register_class(cls)
+    for module in (menus, overlay, cli):
         module.register()
+    if _forget_file not in bpy.app.handlers.load_pre:
+        bpy.app.handlers.load_pre.append(_forget_file)
 
 
 def unregister():
-    for module in reversed(_MODULES):
+    if _forget_file in bpy.app.handlers.load_pre:
+        bpy.app.handlers.load_pre.remove(_forget_file)
+    for module in (cli, overlay, menus, live):
         module.unregister()
+    for cls in reversed(_CLASSES):
+        if cls.is_registered:
+            bpy.utils.unregister_class(cls)
+    props.unregister()
+    pipeline.clear_caches()

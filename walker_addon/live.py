@@ -61,20 +61,12 @@ def pending() -> list[str]:
     return list(_pending)
 
 
-@bpy.app.handlers.persistent
-def _on_load(*_):
-    """A file is being loaded: changes pending for the old file's armatures are void."""
+def forget():
+    """Drop pending changes (a new file: they were for the old file's armatures)."""
     _pending.clear()
-
-
-def register():
-    if _on_load not in bpy.app.handlers.load_pre:
-        bpy.app.handlers.load_pre.append(_on_load)
 
 
 def unregister():
-    if _on_load in bpy.app.handlers.load_pre:
-        bpy.app.handlers.load_pre.remove(_on_load)
     if bpy.app.timers.is_registered(_tick):
         bpy.app.timers.unregister(_tick)
-    _pending.clear()
+    forget()

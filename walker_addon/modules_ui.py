@@ -53,14 +53,3 @@ def _draw_module(layout, module):
 
 
 CLASSES = (WALKER_UL_modules, WALKER_PT_modules)
-
-
-def register():
-    for cls in CLASSES:
-        bpy.utils.register_class(cls)
-
-
-def unregister():
-    for cls in reversed(CLASSES):
-        if cls.is_registered:
-            bpy.utils.unregister_class(cls)

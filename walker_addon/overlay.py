@@ -106,17 +106,13 @@ def _on_depsgraph(scene, depsgraph):
         bpy.app.timers.register(_refresh, first_interval=0.1)
 
 
-@bpy.app.handlers.persistent
-def _on_load(*_):
-    """A file is being loaded: plans shown for the old file's armatures must not reappear on
-    same-named armatures of the new one."""
+def forget():
+    """Drop every shown plan (a new file: its same-named armatures are other armatures)."""
     _PLANS.clear()
     _pending.clear()
 
 
 def register():
-    if _on_load not in bpy.app.handlers.load_pre:
-        bpy.app.handlers.load_pre.append(_on_load)
     if _handles["draw"] is None:
         _handles["draw"] = bpy.types.SpaceView3D.draw_handler_add(_draw, (), "WINDOW", "POST_VIEW")
     if _on_depsgraph not in bpy.app.handlers.depsgraph_update_post:
@@ -124,8 +120,6 @@ def register():
 
 
 def unregister():
-    if _on_load in bpy.app.handlers.load_pre:
-        bpy.app.handlers.load_pre.remove(_on_load)
     if _handles["draw"] is not None:
         bpy.types.SpaceView3D.draw_handler_remove(_handles["draw"], "WINDOW")
         _handles["draw"] = None
@@ -133,5 +127,4 @@ def unregister():
         bpy.app.handlers.depsgraph_update_post.remove(_on_depsgraph)
     if bpy.app.timers.is_registered(_refresh):
         bpy.app.timers.unregister(_refresh)
-    _PLANS.clear()
-    _pending.clear()
+    forget()

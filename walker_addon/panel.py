@@ -104,14 +104,3 @@ class WALKER_PT_footprints(_WalkerPanel, bpy.types.Panel):
 
 
 CLASSES = (WALKER_PT_main, WALKER_PT_gait, WALKER_PT_lower, WALKER_PT_style, WALKER_PT_footprints)
-
-
-def register():
-    for cls in CLASSES:
-        bpy.utils.register_class(cls)
-
-
-def unregister():
-    for cls in reversed(CLASSES):
-        if cls.is_registered:
-            bpy.utils.unregister_class(cls)

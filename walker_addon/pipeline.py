@@ -46,23 +46,6 @@ def clear_caches():
     _CACHES.clear()
 
 
-@bpy.app.handlers.persistent
-def _on_load(*_):
-    """A file is being loaded: its objects are new, the cached engines would only hold memory."""
-    clear_caches()
-
-
-def register():
-    if _on_load not in bpy.app.handlers.load_pre:
-        bpy.app.handlers.load_pre.append(_on_load)
-
-
-def unregister():
-    if _on_load in bpy.app.handlers.load_pre:
-        bpy.app.handlers.load_pre.remove(_on_load)
-    clear_caches()
-
-
 @dataclass
 class Inputs:
     request: WalkRequest

@@ -114,10 +114,4 @@ class WALKER_MT_presets(bpy.types.Menu):
         row.operator("walker.add_preset", text="", icon="ADD").name = wm.preset_name
 
 
-def register():
-    bpy.utils.register_class(WALKER_MT_presets)
-
-
-def unregister():
-    if WALKER_MT_presets.is_registered:
-        bpy.utils.unregister_class(WALKER_MT_presets)
+CLASSES = (WALKER_MT_presets,)
