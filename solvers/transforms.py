@@ -12,31 +12,28 @@ import numpy as np
 REST_TO_TRAVEL = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])  # Rz(+90°)
 
 
-def rot_x(a):
+def _about_axis(a, i, j):
+    """Rotations by angles `a` about the axis normal to the (i, j) coordinate plane, turning
+    axis i towards axis j."""
     a = np.asarray(a, float)
     c, s = np.cos(a), np.sin(a)
     m = np.zeros(a.shape + (3, 3))
-    m[..., 0, 0] = 1.0
-    m[..., 1, 1], m[..., 1, 2], m[..., 2, 1], m[..., 2, 2] = c, -s, s, c
+    k = 3 - i - j
+    m[..., k, k] = 1.0
+    m[..., i, i], m[..., i, j], m[..., j, i], m[..., j, j] = c, -s, s, c
     return m
+
+
+def rot_x(a):
+    return _about_axis(a, 1, 2)
 
 
 def rot_y(a):
-    a = np.asarray(a, float)
-    c, s = np.cos(a), np.sin(a)
-    m = np.zeros(a.shape + (3, 3))
-    m[..., 1, 1] = 1.0
-    m[..., 0, 0], m[..., 0, 2], m[..., 2, 0], m[..., 2, 2] = c, s, -s, c
-    return m
+    return _about_axis(a, 2, 0)
 
 
 def rot_z(a):
-    a = np.asarray(a, float)
-    c, s = np.cos(a), np.sin(a)
-    m = np.zeros(a.shape + (3, 3))
-    m[..., 2, 2] = 1.0
-    m[..., 0, 0], m[..., 0, 1], m[..., 1, 0], m[..., 1, 1] = c, -s, s, c
-    return m
+    return _about_axis(a, 0, 1)
 
 
 def axis_angle(axis, angle):
