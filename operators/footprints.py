@@ -2,6 +2,7 @@
 import bpy
 
 from ..solvers.errors import WalkerError
+from ..walker_addon.props import active_armature
 
 
 class WALKER_OT_edit_footprints(bpy.types.Operator):
@@ -14,8 +15,7 @@ class WALKER_OT_edit_footprints(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        obj = context.active_object
-        return obj is not None and obj.type == "ARMATURE"
+        return active_armature(context) is not None
 
     def execute(self, context):
         from ..walker_addon import footprints, pipeline
@@ -44,8 +44,8 @@ class WALKER_OT_clear_footprints(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        obj = context.active_object
-        return obj is not None and obj.type == "ARMATURE" and obj.walker.footprints is not None
+        obj = active_armature(context)
+        return obj is not None and obj.walker.footprints is not None
 
     def execute(self, context):
         from ..walker_addon import footprints

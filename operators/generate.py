@@ -3,12 +3,7 @@ import bpy
 from bpy.props import BoolProperty
 
 from ..solvers.errors import WalkerError
-from ..walker_addon.props import set_status
-
-
-def _armature(context):
-    obj = context.active_object
-    return obj if obj is not None and obj.type == "ARMATURE" else None
+from ..walker_addon.props import active_armature, set_status
 
 
 class WALKER_OT_generate(bpy.types.Operator):
@@ -25,10 +20,10 @@ class WALKER_OT_generate(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        return _armature(context) is not None
+        return active_armature(context) is not None
 
     def invoke(self, context, event):
-        obj = _armature(context)
+        obj = active_armature(context)
         action = obj.animation_data.action if obj and obj.animation_data else None
         from ..walker_addon.bake import WALKER_TAG
 
@@ -40,7 +35,7 @@ class WALKER_OT_generate(bpy.types.Operator):
     def execute(self, context):
         from ..walker_addon import pipeline
 
-        obj = _armature(context)
+        obj = active_armature(context)
         if obj is None:
             self.report({"ERROR"}, "Select an armature to walk")
             return {"CANCELLED"}
@@ -69,12 +64,12 @@ class WALKER_OT_plan(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        return _armature(context) is not None
+        return active_armature(context) is not None
 
     def execute(self, context):
         from ..walker_addon import overlay, pipeline
 
-        obj = _armature(context)
+        obj = active_armature(context)
         try:
             plan = pipeline.plan_walk(context.scene, obj)
         except WalkerError as err:

@@ -2,13 +2,15 @@
 import bpy
 from bpy.props import EnumProperty
 
+from ..walker_addon.props import active_armature
+
 
 class _ModuleOperator:
     bl_options = {"REGISTER", "UNDO"}
 
     @classmethod
     def poll(cls, context):
-        return getattr(context.active_object, "type", None) == "ARMATURE"
+        return active_armature(context) is not None
 
     @staticmethod
     def changed(context):

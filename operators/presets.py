@@ -3,6 +3,7 @@ import bpy
 from bpy.props import StringProperty
 
 from ..presets.loader import PresetError
+from ..walker_addon.props import active_armature
 
 
 class WALKER_OT_load_preset(bpy.types.Operator):
@@ -16,7 +17,7 @@ class WALKER_OT_load_preset(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        return getattr(context.active_object, "type", None) == "ARMATURE"
+        return active_armature(context) is not None
 
     def execute(self, context):
         from ..walker_addon import presets_ui
@@ -43,7 +44,7 @@ class WALKER_OT_add_preset(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        return getattr(context.active_object, "type", None) == "ARMATURE"
+        return active_armature(context) is not None
 
     def invoke(self, context, event):
         return context.window_manager.invoke_props_dialog(self)

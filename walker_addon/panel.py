@@ -2,11 +2,7 @@
 import bpy
 
 from ..presets.loader import parameters
-
-
-def _armature(context):
-    obj = context.active_object
-    return obj if obj is not None and obj.type == "ARMATURE" else None
+from .props import active_armature
 
 
 class _WalkerPanel:
@@ -16,7 +12,7 @@ class _WalkerPanel:
 
     @classmethod
     def poll(cls, context):
-        return _armature(context) is not None
+        return active_armature(context) is not None
 
 
 class WALKER_PT_main(_WalkerPanel, bpy.types.Panel):
@@ -28,7 +24,7 @@ class WALKER_PT_main(_WalkerPanel, bpy.types.Panel):
 
     def draw(self, context):
         layout = self.layout
-        obj = _armature(context)
+        obj = active_armature(context)
         st = obj.walker
         layout.use_property_split = True
         layout.use_property_decorate = False
@@ -69,7 +65,7 @@ def _wrap(text, width):
 
 def _group_panel(idname, label, group, parent="WALKER_PT_main"):
     def draw(self, context):
-        st = _armature(context).walker
+        st = active_armature(context).walker
         layout = self.layout
         layout.use_property_split = True
         layout.use_property_decorate = False
@@ -94,7 +90,7 @@ class WALKER_PT_footprints(_WalkerPanel, bpy.types.Panel):
     bl_options = {"DEFAULT_CLOSED"}
 
     def draw(self, context):
-        st = _armature(context).walker
+        st = active_armature(context).walker
         layout = self.layout
         row = layout.row(align=True)
         row.operator("walker.edit_footprints", icon="EMPTY_SINGLE_ARROW")

@@ -47,6 +47,12 @@ def _style_property(p):
     return FloatProperty(default=p.default, min=p.min, max=p.max, **common)
 
 
+def active_armature(context):
+    """The active object if it is an armature (what Walker's panel and operators act on)."""
+    obj = context.active_object
+    return obj if obj is not None and obj.type == "ARMATURE" else None
+
+
 def style_values(settings) -> dict:
     """The style sliders as the engine's Style wants them (angles in degrees). Clamped to the
     table's range: a slider at its limit stores float32 radians, a hair beyond it in degrees."""
