@@ -65,8 +65,9 @@ def read_empties(collection):
     return sides, xy, headings
 
 
-def plan_from_empties(collection, walker, request) -> Plan:
-    sides, xy, headings = read_empties(collection)
+def plan_from_empties(empties, walker, request) -> Plan:
+    """The plan through `empties` (read_empties' sides, xy, headings)."""
+    sides, xy, headings = empties
     gait = walker.gait(request)
     return plan_from_footprints(request.path, request.terrain, gait, request.rig, sides, xy,
                                 headings, request.plan_options)

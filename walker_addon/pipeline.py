@@ -32,6 +32,8 @@ class _Cache:
     terrain: object = None
     rig_key: object = None
     rig: tuple = None  # (RigGeometry, mapping, C, s)
+    edited_key: object = None
+    edited: object = None  # the Plan through the user's footprint empties
     stats: dict = field(default_factory=lambda: {"route": 0, "terrain": 0, "rig": 0})
 
 
@@ -128,9 +130,17 @@ def generate_walk(scene, obj, path=None, speed=None, frame_start=None, replace_a
 
 
 def footprint_plan(settings, cache, request):
-    """A plan from the user's edited footprint empties, or None when there are none."""
+    """A plan from the user's edited footprint empties, or None when there are none. The same
+    Plan object while the empties and the planning inputs are unchanged, so the engine's caches
+    (keyed on the plan) keep the lower body across style changes."""
     from . import footprints
 
     if settings.footprints is None:
         return None
-    return footprints.plan_from_empties(settings.footprints, cache.walker, request)
+    empties = footprints.read_empties(settings.footprints)
+    key = (tuple(a.tobytes() for a in empties), id(request.path), id(request.terrain),
+           id(request.rig), cache.walker.gait(request), request.plan_options)
+    if key != cache.edited_key:
+        cache.edited = footprints.plan_from_empties(empties, cache.walker, request)
+        cache.edited_key = key
+    return cache.edited

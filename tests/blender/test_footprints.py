@@ -175,6 +175,22 @@ def test_edit_footprints_makes_one_arrow_per_footprint(rig):
     assert np.allclose(xy, plan.position[:, :2], atol=1e-5)
 
 
+def test_walk_through_footprints_keeps_its_lower_body_across_a_style_change(rig):
+    """An upper-body slider re-uses the legs with edited footprints too; moving an empty
+    re-plans."""
+    pipeline = addon("pipeline")
+    assert bpy.ops.walker.edit_footprints() == {"FINISHED"}
+    assert bpy.ops.walker.generate() == {"FINISHED"}
+    stats = pipeline.cache_for(rig).walker.stats
+    before = dict(stats)
+    rig.walker.arm_swing = math.radians(25.0)
+    assert bpy.ops.walker.generate() == {"FINISHED"}
+    assert stats["supports"] == before["supports"] and stats["lower_bodies"] == before["lower_bodies"]
+    footprint_empties(rig)[5].location.x += 0.05
+    assert bpy.ops.walker.generate() == {"FINISHED"}
+    assert stats["supports"] == before["supports"] + 1
+
+
 def test_generate_walks_through_moved_and_turned_footprints(rig):
     pipeline = addon("pipeline")
     planned = pipeline.plan_walk(bpy.context.scene, rig)
