@@ -78,13 +78,14 @@ def terrain_objects(scene, view_layer, armature, route, collection=None):
     for o in scene.objects:
         if o.type != "MESH" or not o.visible_get(view_layer=view_layer) or o is route:
             continue
-        if _belongs_to(o, armature):
+        if belongs_to(o, armature):
             continue
         out.append(o)
     return out
 
 
-def _belongs_to(obj, armature):
+def belongs_to(obj, armature):
+    """Whether `obj` is part of the character: parented under `armature` or deformed by it."""
     parent = obj.parent
     while parent is not None:
         if parent == armature:

@@ -10,6 +10,8 @@ import numpy as np
 
 import bpy
 
+from . import adapters
+
 LEFT_COLOR = (0.25, 0.55, 1.0, 1.0)
 RIGHT_COLOR = (1.0, 0.45, 0.2, 1.0)
 ROUTE_COLOR = (0.9, 0.9, 0.9, 0.8)
@@ -96,12 +98,24 @@ def _refresh():
     return None
 
 
+def _moves_a_plan(update, walkers) -> bool:
+    """Whether a depsgraph update can change a shown plan: a moved or reshaped object other than
+    a walking armature and its own parts (baking a walk moves those, not the route or ground)."""
+    if not (update.is_updated_geometry or update.is_updated_transform):
+        return False
+    obj = getattr(update.id, "original", update.id)
+    if not isinstance(obj, bpy.types.Object):
+        return isinstance(obj, (bpy.types.Mesh, bpy.types.Curve))  # ground or route edited in place
+    return obj not in walkers and not any(adapters.belongs_to(obj, arm) for arm in walkers)
+
+
 @bpy.app.handlers.persistent
 def _on_depsgraph(scene, depsgraph):
     """After an edit in the scene, refresh the shown plans once the edit settles."""
     if not _PLANS or _pending:
         return
-    if any(u.is_updated_geometry or u.is_updated_transform for u in depsgraph.updates):
+    walkers = [o for o in map(bpy.data.objects.get, _PLANS) if o is not None]
+    if any(_moves_a_plan(u, walkers) for u in depsgraph.updates):
         _pending.add(True)
         bpy.app.timers.register(_refresh, first_interval=0.1)
 
