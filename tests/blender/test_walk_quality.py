@@ -30,10 +30,6 @@ RIGS = {"walker_human": lambda: scenes.walker_human(1.75, location=(0.5, -1.0, 0
 _RESULTS = {}
 
 
-def _pipeline():
-    return blender_setup.walker_module("walker_addon.pipeline")
-
-
 def baked_walk(scene_name, rig_name):
     """Build the scene, Generate Walk through the operator, read the pose back."""
     key = (scene_name, rig_name)
@@ -45,29 +41,35 @@ def baked_walk(scene_name, rig_name):
     arm = RIGS[rig_name]()
     bpy.context.view_layer.objects.active = arm
     arm.walker.path = route
+    world_before = np.array(arm.matrix_world)
     assert bpy.ops.walker.generate() == {"FINISHED"}, arm.walker.status
-    inputs = _pipeline().gather(bpy.context.scene, arm)
+    inputs = blender_setup.walker_module("walker_addon.pipeline").gather(bpy.context.scene, arm)
     # the engine's own account of the walk just baked (same inputs, deterministic): its plan
     # carries the contact events the feet were planted by
     plan = inputs.cache.walker.synthesize(inputs.request).plan
     frames = arm.walker.frame_start + np.arange(int(np.floor(plan.end_time * inputs.request.fps + 1e-9)) + 1)
     T = scenes.baked_transforms(arm, inputs.mapping, inputs.C, inputs.s, frames)
     times = (frames - frames[0]) / inputs.request.fps
-    _RESULTS[key] = (T, times, plan, inputs.request.rig, inputs.request.terrain, arm)
+    world_end = np.array(arm.matrix_world)  # baked_transforms left the scene at the last frame
+    bpy.context.scene.frame_set(int(frames[0]))
+    world = (world_before, np.array(arm.matrix_world), world_end)  # before, at start, at end
+    _RESULTS[key] = (T, times, plan, inputs.request.rig, inputs.request.terrain, world)
     return _RESULTS[key]
 
 
 @pytest.mark.parametrize("rig_name", sorted(RIGS))
 @pytest.mark.parametrize("scene_name", sorted(SCENES))
 def test_baked_feet_planted_above_ground_on_route(scene_name, rig_name):
-    T, times, plan, rig, terrain, arm = baked_walk(scene_name, rig_name)
+    T, times, plan, rig, terrain, world = baked_walk(scene_name, rig_name)
     assert M.planted_drift(T, rig, plan, times) < 0.001
     assert M.penetration(T, rig, terrain) <= 0.002
     assert M.route_distance(T, rig, plan.path).max() <= 0.05
     limit_step = 30.0 if scene_name in LEVEL else 40.0
     assert M.smoothness(T)["max_step"] <= limit_step
-    # the object's own transform is compensated, never changed
-    assert arm.animation_data.action is not None
+    # the object's own transform is compensated, never changed: the same at the walk's first
+    # and last frames as before Generate Walk
+    before, start, end = world
+    assert np.allclose(start, before, rtol=0, atol=1e-9) and np.allclose(end, before, rtol=0, atol=1e-9)
 
 
 @pytest.mark.parametrize("rig_name", sorted(RIGS))
@@ -97,7 +99,7 @@ def test_baked_step_length_matches_eq1():
 
 
 def test_walk_starts_at_route_start_facing_along_it_and_ends_at_its_end():
-    T, times, plan, rig, terrain, arm = baked_walk("s_curve", "mixamo")
+    T, times, plan, rig, terrain, _ = baked_walk("s_curve", "mixamo")
     pelvis = M.apply(T[:, 0], rig.hip_center)
     start, end = plan.path.point(0.0), plan.path.point(plan.path.length)
     assert np.linalg.norm(pelvis[0, :2] - start) < 0.05 and np.linalg.norm(pelvis[-1, :2] - end) < 0.05
