@@ -419,14 +419,10 @@ def _assemble(prints, sv: _Surveyor, gait: GaitParams, foot: FootGeometry, path:
     lat = np.full(n, lateral)
     lat[:2] = stand_lateral  # the rest pose's stance; the walk ends at the walking step width
     toe_out = np.where(np.arange(n) < 2, 0.0, gait.toe_out)
-    xy = np.empty((n, 2))
-    z = np.empty(n)
-    normal = np.empty((n, 3))
-    yaw = np.empty(n)
-    for k in range(n):  # n is small; each fit is vectorised over the sole samples
-        fit = sv.footprint([s[k]], side[k], lat[k], toe_out[k])
-        xy[k], z[k], normal[k], yaw[k] = fit["xy"][0], fit["z"][0], fit["normal"][0], fit["yaw"][0]
-    position = np.column_stack([xy, z])
+    sign = SIDE_SIGN[side]
+    fit = sv._fit(path.to_world_xy(s, sign * lat), path.heading(s) + sign * toe_out)
+    xy, yaw, normal = fit["xy"], fit["yaw"], fit["normal"]
+    position = np.column_stack([xy, fit["z"]])
     ip = sv.index(s)
     edge = np.zeros(n, bool)
     if n > 1:
