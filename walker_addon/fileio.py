@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import uuid
+from contextlib import contextmanager
 
 import bpy
 import numpy as np
@@ -56,34 +57,17 @@ def save_blend_atomic(path: str, *, overwrite_input: bool = False) -> str:
     current = bpy.data.filepath
     if current and not overwrite_input and same_file(path, current):
         raise WalkerError(f"refusing to write over the open file '{path}'")
-    # A name that does not exist yet: Blender would back up an existing file as .blend1.
-    tmp = os.path.join(folder, f".{os.path.basename(path)}.{uuid.uuid4().hex[:12]}.tmp.blend")
-    try:
+    with _atomic(path) as tmp:
         bpy.ops.wm.save_as_mainfile(filepath=tmp, copy=True)
-        os.replace(tmp, path)
-    except (RuntimeError, OSError) as err:
-        raise WalkerError(f"cannot write '{path}': {str(err).strip()}") from None
-    finally:
-        for leftover in (tmp, tmp + "1"):
-            if os.path.exists(leftover):
-                os.remove(leftover)
     return path
 
 
 def save_render_atomic(scene, path: str) -> str:
     """Render `scene` with its own settings and write the still image to `path` atomically."""
     path = os.path.abspath(path)
-    root, ext = os.path.splitext(path)
-    tmp = f"{os.path.dirname(path)}/.{os.path.basename(root)}.{uuid.uuid4().hex[:12]}.tmp{ext}"
-    try:
+    with _atomic(path, "render") as tmp:
         bpy.ops.render.render(scene=scene.name)
         bpy.data.images["Render Result"].save_render(tmp, scene=scene)
-        os.replace(tmp, path)
-    except (RuntimeError, OSError) as err:
-        raise WalkerError(f"cannot render '{path}': {str(err).strip()}") from None
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
     return path
 
 
@@ -91,21 +75,34 @@ def save_pixels_atomic(pixels, path) -> str:
     """Write (h, w, 4) pixels as a PNG to `path` through a temporary file in the same folder."""
     path = os.path.abspath(path)
     h, w = pixels.shape[:2]
-    tmp = os.path.join(os.path.dirname(path), f".{uuid.uuid4().hex[:12]}.tmp.png")
     image = bpy.data.images.new(os.path.basename(path), w, h, alpha=True)
     try:
-        image.pixels.foreach_set(np.ascontiguousarray(pixels).ravel())
-        image.filepath_raw = tmp
-        image.file_format = "PNG"
-        image.save()
-        os.replace(tmp, path)
-    except (RuntimeError, OSError) as err:
-        raise WalkerError(f"cannot write '{path}': {str(err).strip()}") from None
+        with _atomic(path) as tmp:
+            image.pixels.foreach_set(np.ascontiguousarray(pixels).ravel())
+            image.filepath_raw = tmp
+            image.file_format = "PNG"
+            image.save()
     finally:
         bpy.data.images.remove(image)
-        if os.path.exists(tmp):
-            os.remove(tmp)
     return path
+
+
+@contextmanager
+def _atomic(path: str, verb: str = "write"):
+    """Yield a temporary name beside `path` (hidden, unique, so Blender never makes a .blend1
+    backup of it); once the block has written it, it replaces `path`. On failure nothing is
+    left behind and the error is one sentence."""
+    root, ext = os.path.splitext(os.path.basename(path))
+    tmp = os.path.join(os.path.dirname(path), f".{root}.{uuid.uuid4().hex[:12]}.tmp{ext}")
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    except (RuntimeError, OSError) as err:
+        raise WalkerError(f"cannot {verb} '{path}': {str(err).strip()}") from None
+    finally:
+        for leftover in (tmp, tmp + "1"):
+            if os.path.exists(leftover):
+                os.remove(leftover)
 
 
 def same_file(a: str, b: str) -> bool:
