@@ -7,6 +7,7 @@ import pytest
 import blender_setup
 import bpy
 import scenes
+from walker.presets.loader import parameters
 from walker.solvers import metrics as M
 from walker.solvers.skeleton import SEGMENT_INDEX
 
@@ -14,8 +15,11 @@ _CACHE = {}
 
 
 def walk(**sliders):
-    """Bake a straight 10 m walk with the given sliders (angles in degrees); read it back."""
-    key = tuple(sorted(sliders.items()))
+    """Bake a straight 10 m walk with the given sliders (angles in degrees); read it back.
+    Cached by the whole style it sets (the table's defaults where not given), so the default
+    style spelled three ways bakes once."""
+    style = {name: p.default for name, p in parameters().items()} | sliders
+    key = tuple(sorted(style.items()))
     if key in _CACHE:
         return _CACHE[key]
     blender_setup.reset_scene()
@@ -23,7 +27,7 @@ def walk(**sliders):
     arm = scenes.walker_human(1.75)
     arm.walker.path = scenes.route([(0, 0, 0), (5, 0, 0), (10, 0, 0)])
     props = blender_setup.walker_module("walker_addon.props")
-    props.set_style_values(arm.walker, sliders)
+    props.set_style_values(arm.walker, style)
     assert bpy.ops.walker.generate() == {"FINISHED"}, arm.walker.status
     pipeline = blender_setup.walker_module("walker_addon.pipeline")
     inputs = pipeline.gather(bpy.context.scene, arm)
@@ -115,7 +119,6 @@ def test_head_stays_level_while_the_pelvis_tilts():
 def test_every_slider_at_its_limits_is_a_valid_style():
     """A slider dragged to its end stores float32 (radians for angles): the walk must still
     accept it, and a walk at an angle limit bakes."""
-    from walker.presets.loader import parameters
     from walker.solvers.style import Style
 
     blender_setup.reset_scene()
