@@ -23,11 +23,9 @@ class WALKER_OT_generate(bpy.types.Operator):
         return active_armature(context) is not None
 
     def invoke(self, context, event):
-        obj = active_armature(context)
-        action = obj.animation_data.action if obj and obj.animation_data else None
-        from ..walker_addon.bake import WALKER_TAG
+        from ..walker_addon.bake import foreign_action
 
-        if action is not None and not action.get(WALKER_TAG) and not self.replace_action:
+        if foreign_action(active_armature(context)) is not None and not self.replace_action:
             self.replace_action = True
             return context.window_manager.invoke_confirm(self, event)
         return self.execute(context)

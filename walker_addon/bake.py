@@ -60,6 +60,13 @@ def pose_bases(armature, motion: Motion, mapping: dict, C: np.ndarray, s: float)
     return names, basis
 
 
+def foreign_action(armature):
+    """The action the armature plays if Walker did not make it (the user's own), else None."""
+    anim = armature.animation_data
+    action = anim.action if anim is not None else None
+    return action if action is not None and not action.get(WALKER_TAG) else None
+
+
 def bake_motion(armature, motion: Motion, mapping: dict, C, s, frame_start: int,
                 replace_action: bool = False, overwrite=None):
     """Write the motion as the armature's walk action; return the action.
@@ -72,14 +79,13 @@ def bake_motion(armature, motion: Motion, mapping: dict, C, s, frame_start: int,
     kept (fake user) and a new walk action assigned.
     """
     anim = armature.animation_data or armature.animation_data_create()
-    current = anim.action
-    if current is not None and not current.get(WALKER_TAG):
+    users = foreign_action(armature)
+    if users is not None:
         if not replace_action:
-            raise WalkerError(f"'{armature.name}' already plays the action '{current.name}', which "
+            raise WalkerError(f"'{armature.name}' already plays the action '{users.name}', which "
                               "Walker did not make; allow replacing it (it is kept) or clear it")
-        current.use_fake_user = True
-        current = None
-    action = current if current is not None else _walk_action(armature)
+        users.use_fake_user = True
+    action = anim.action if anim.action is not None and users is None else _walk_action(armature)
     names, basis = pose_bases(armature, motion, mapping, C, s)
     if overwrite is not None:
         basis = overwrite(names, basis)
@@ -95,21 +101,18 @@ def bake_motion(armature, motion: Motion, mapping: dict, C, s, frame_start: int,
         turns = name in mapping.values() or np.abs(rot - np.eye(3)).max() > 1e-7
         if not (moves or turns):
             continue
-        group = name
         if moves:
-            _write(new_fcurve, f'pose.bones["{name}"].location', loc, frames, group)
+            _write(new_fcurve, f'pose.bones["{name}"].location', loc, frames, name)
         if turns:
             mode = pose[name].rotation_mode
+            if mode == "AXIS_ANGLE":
+                mode = pose[name].rotation_mode = "QUATERNION"  # axis-angle keys interpolate badly
             if mode == "QUATERNION":
                 q = continuous_quaternions(quaternion_from_matrix(rot))
-                _write(new_fcurve, f'pose.bones["{name}"].rotation_quaternion', q, frames, group)
-            elif mode == "AXIS_ANGLE":
-                pose[name].rotation_mode = "QUATERNION"  # axis-angle keys interpolate badly
-                q = continuous_quaternions(quaternion_from_matrix(rot))
-                _write(new_fcurve, f'pose.bones["{name}"].rotation_quaternion', q, frames, group)
+                _write(new_fcurve, f'pose.bones["{name}"].rotation_quaternion', q, frames, name)
             else:
                 e = euler_from_matrix(rot, mode)
-                _write(new_fcurve, f'pose.bones["{name}"].rotation_euler', e, frames, group)
+                _write(new_fcurve, f'pose.bones["{name}"].rotation_euler', e, frames, name)
     action[WALKER_TAG] = True
     action.use_fake_user = False
     anim.action = action
