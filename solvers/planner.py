@@ -363,7 +363,7 @@ def plan_from_footprints(path: Path, terrain, gait: GaitParams, rig: RigGeometry
     edge[:-1] |= crossed
     return Plan(side=sides, s=np.maximum.accumulate(s), position=np.column_stack([xy, fit["z"]]),
                 heading=headings, normal=fit["normal"], stairs=edge,
-                **contact_timings(n, gait, edge, opts, complete=True),
+                **contact_timings(n, gait, edge, opts),
                 gait=gait, foot=foot, path=path, problems=problems)
 
 
@@ -430,11 +430,11 @@ def _assemble(prints, sv: _Surveyor, gait: GaitParams, foot: FootGeometry, path:
         edge[1:] |= crossed
         edge[:-1] |= crossed
     return Plan(side=side, s=s, position=position, heading=yaw, normal=normal, stairs=edge,
-                **contact_timings(n, gait, edge, opts, complete=not problems),
+                **contact_timings(n, gait, edge, opts),
                 gait=gait, foot=foot, path=path, problems=problems)
 
 
-def contact_timings(n: int, gait: GaitParams, stairs, opts: PlanOptions, complete=True) -> dict:
+def contact_timings(n: int, gait: GaitParams, stairs, opts: PlanOptions) -> dict:
     """Heel strike, foot flat, heel off and toe off of each footprint (module docstring of Plan).
 
     Steps keep eq. 2's duration T everywhere (turns included). Footprint k >= 2 lands at
@@ -452,12 +452,7 @@ def contact_timings(n: int, gait: GaitParams, stairs, opts: PlanOptions, complet
         hs[2] = t_first + 2.0 * T - stance_time[0]
         hs[3:] = hs[2] + T * np.arange(1, n - 2)
         to[0] = t_first
-        last = n - 2 if complete else n
-        for k in range(1, last):
-            if k + 1 < n:
-                to[k] = hs[k + 1] + ds[k]
-        if not complete:
-            to[n - 2:] = np.inf
+        to[1:n - 2] = hs[2:n - 1] + ds[1:n - 2]  # the two closing footprints are never left
     finite = np.isfinite(to)
     stance = np.where(finite, to - hs, stance_time)
     flat = hs + gait.foot_flat * stance
