@@ -173,18 +173,20 @@ class MeshTerrain(Terrain):
 
     CHUNK = 4096  # query points per pass: keeps the per-candidate arrays in cache
 
-    def _query(self, xy, below=None):
-        """(highest hit z or -inf, its triangle or -1) per query point."""
+    def _query(self, xy, below=None, winner=False):
+        """Highest hit z (or -inf) per query point; with `winner`, (z, its triangle or -1)."""
         q = np.asarray(xy, float).reshape(-1, 2)
         lim = None if below is None else \
             np.broadcast_to(np.asarray(below, float), np.shape(xy)[:-1]).reshape(-1)
         if len(q) <= self.CHUNK:
-            return self._query_chunk(q, lim)
-        parts = [self._query_chunk(q[i:i + self.CHUNK], None if lim is None else lim[i:i + self.CHUNK])
-                 for i in range(0, len(q), self.CHUNK)]
+            return self._query_chunk(q, lim, winner)
+        parts = [self._query_chunk(q[i:i + self.CHUNK], None if lim is None else lim[i:i + self.CHUNK],
+                                   winner) for i in range(0, len(q), self.CHUNK)]
+        if not winner:
+            return np.concatenate(parts)
         return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
 
-    def _query_chunk(self, q, lim):
+    def _query_chunk(self, q, lim, winner):
         ij = np.floor((q - self.origin) / self.cell).astype(int)
         inside = np.all((ij >= 0) & (ij < self.shape), axis=1)
         cid = np.where(inside, ij[:, 0] * self.shape[1] + ij[:, 1], 0)
@@ -207,17 +209,19 @@ class MeshTerrain(Terrain):
         has = counts > 0  # candidates are grouped by point, in order: reduce each group
         if has.any():
             best_z[has] = np.maximum.reduceat(z, (np.cumsum(counts) - counts)[has])
-        winner = np.full(len(q), -1)
+        if not winner:  # heights only: the winning triangle is for normals
+            return best_z
+        best = np.full(len(q), -1)
         is_best = hit & (z == best_z[point])
-        winner[point[is_best]] = t[is_best]
-        return best_z, winner
+        best[point[is_best]] = t[is_best]
+        return best_z, best
 
     def height(self, xy, below=None):
-        z, _ = self._query(xy, below)
+        z = self._query(xy, below)
         return np.where(np.isfinite(z), z, np.nan).reshape(np.shape(xy)[:-1])
 
     def normal(self, xy, h=None, below=None):
-        _, winner = self._query(xy, below)
+        _, winner = self._query(xy, below, winner=True)
         n = np.where((winner >= 0)[:, None], self.normals[np.maximum(winner, 0)], np.nan)
         return n.reshape(np.shape(xy)[:-1] + (3,))
 
