@@ -10,11 +10,12 @@ import blender_setup
 import bpy
 import scenes
 
+bake = blender_setup.walker_module("walker_addon.bake")
 
-def _fcurves(action):
-    if hasattr(action, "layers") and len(action.layers):
-        return list(action.layers[0].strips[0].channelbag(action.slots[0]).fcurves)
-    return list(action.fcurves)
+
+def _fcurves(arm):
+    """The F-Curves of the armature's action (Blender 4.2 and 4.4+ alike, as the bake finds them)."""
+    return bake._fcurves(arm.animation_data.action, arm)[0]
 
 
 @pytest.fixture
@@ -34,7 +35,7 @@ def test_regenerating_reuses_the_walk_action_and_replaces_its_keys(arm):
     assert bpy.ops.walker.generate() == {"FINISHED"}
     assert arm.animation_data.action == first and len(bpy.data.actions) == n_actions
     assert first.name == f"{arm.name}Walk"
-    lengths = {len(fc.keyframe_points) for fc in _fcurves(first)}
+    lengths = {len(fc.keyframe_points) for fc in _fcurves(arm)}
     assert len(lengths) == 1  # every channel re-keyed over the new (longer) walk
 
 
@@ -43,7 +44,7 @@ def test_keys_follow_scene_fps_and_start_frame_linear_with_root_motion_on_pelvis
     scene.render.fps, scene.render.fps_base = 30, 1.0
     arm.walker.frame_start = 10
     assert bpy.ops.walker.generate() == {"FINISHED"}
-    curves = _fcurves(arm.animation_data.action)
+    curves = _fcurves(arm)
     frames = np.array([k.co[0] for k in curves[0].keyframe_points])
     assert frames[0] == 10 and np.allclose(np.diff(frames), 1.0)
     pipeline = blender_setup.walker_module("walker_addon.pipeline")

@@ -9,16 +9,9 @@ import bpy
 import scenes
 
 
-def _ext(name):
-    return blender_setup.walker_module(f"walker_addon.{name}")
-
-
 def _keys(obj, bone, path="rotation_quaternion"):
-    action = obj.animation_data.action
-    if hasattr(action, "layers") and len(action.layers):
-        fcurves = action.layers[0].strips[0].channelbag(action.slots[0]).fcurves
-    else:
-        fcurves = action.fcurves
+    bake = blender_setup.walker_module("walker_addon.bake")
+    fcurves = bake._fcurves(obj.animation_data.action, obj)[0]
     return np.array([[k.co[1] for k in fc.keyframe_points] for fc in fcurves
                      if fc.data_path == f'pose.bones["{bone}"].{path}'])
 
@@ -35,7 +28,8 @@ def _scene():
 
 def test_style_change_regenerates_without_replanning_or_resampling():
     arm = _scene()
-    pipeline, live = _ext("pipeline"), _ext("live")
+    pipeline = blender_setup.walker_module("walker_addon.pipeline")
+    live = blender_setup.walker_module("walker_addon.live")
     cache = pipeline.cache_for(arm)
     before = dict(cache.stats), dict(cache.walker.stats)
     arm_keys = _keys(arm, "upper_arm.L")
@@ -68,7 +62,7 @@ def test_style_change_regenerates_without_replanning_or_resampling():
 
 def test_live_off_changes_nothing():
     arm = _scene()
-    live = _ext("live")
+    live = blender_setup.walker_module("walker_addon.live")
     keys = _keys(arm, "upper_arm.L")
     arm.walker.live = False
     arm.walker.arm_swing = np.radians(40.0)
@@ -79,7 +73,8 @@ def test_live_off_changes_nothing():
 
 def test_terrain_change_is_picked_up():
     arm = _scene()
-    pipeline, live = _ext("pipeline"), _ext("live")
+    pipeline = blender_setup.walker_module("walker_addon.pipeline")
+    live = blender_setup.walker_module("walker_addon.live")
     cache = pipeline.cache_for(arm)
     n = cache.stats["terrain"]
     scenes.box(4.0, 0.25, 1.2, 0.12)
@@ -92,7 +87,7 @@ def test_terrain_change_is_picked_up():
 def test_undo_restores_previous_walk_and_settings():
     arm = _scene()
     name = arm.name
-    live = _ext("live")
+    live = blender_setup.walker_module("walker_addon.live")
     bpy.ops.ed.undo_push(message="generated")
     keys = _keys(arm, "upper_arm.L")
     arm.walker.live = True

@@ -15,6 +15,7 @@ import scenes
 from walker.presets.loader import load_bonemap
 
 MODULES = blender_setup.walker_module("walker_addon.modules")
+BAKE = blender_setup.walker_module("walker_addon.bake")
 UPPER = ("spine", "chest", "head")
 AXIS = (0.3, -0.5, 0.8)
 
@@ -43,14 +44,10 @@ def make_action(name, bones, frames, channel="rotation_quaternion", value=module
     return action
 
 
-def curves(action):
-    """{(data path, index): (frames, values)} of every F-Curve of an action."""
-    if hasattr(action, "layers"):
-        fcurves = action.layers[0].strips[0].channelbag(action.slots[0]).fcurves
-    else:
-        fcurves = action.fcurves
+def curves(arm):
+    """{(data path, index): (frames, values)} of every F-Curve of the armature's action."""
     out = {}
-    for fc in fcurves:
+    for fc in BAKE._fcurves(arm.animation_data.action, arm)[0]:
         co = np.empty(2 * len(fc.keyframe_points))
         fc.keyframe_points.foreach_get("co", co)
         out[(fc.data_path, fc.array_index)] = co.reshape(-1, 2)
@@ -79,7 +76,7 @@ def walk(bpy_empty):
     arm = scenes.walker_human(1.75)
     arm.walker.path = scenes.route([(0, 0, 0), (2, 0, 0), (4, 0, 0)])
     assert bpy.ops.walker.generate() == {"FINISHED"}
-    return arm, curves(arm.animation_data.action)
+    return arm, curves(arm)
 
 
 def add_module(arm, action, subset="UPPER_BODY", influence=1.0, offset=0, loop=False):
@@ -90,7 +87,7 @@ def add_module(arm, action, subset="UPPER_BODY", influence=1.0, offset=0, loop=F
 
 def regenerate(arm):
     assert bpy.ops.walker.generate() == {"FINISHED"}
-    return curves(arm.animation_data.action)
+    return curves(arm)
 
 
 def _is_upper_rotation(key):
@@ -228,12 +225,12 @@ def test_a_module_change_regenerates_a_live_walk(walk):
     module.action = make_action("Live", UPPER, range(1, 400))
     assert live.pending() == [arm.name]
     live.flush()
-    assert rotation_error(quaternions(curves(arm.animation_data.action), "head"),
+    assert rotation_error(quaternions(curves(arm), "head"),
                           quaternions(base, "head")) > 0.1
     module.influence = 0.0  # a module's own setting, not the armature's, is a change too
     assert live.pending() == [arm.name]
     live.flush()
-    assert np.array_equal(quaternions(curves(arm.animation_data.action), "head"), quaternions(base, "head"))
+    assert np.array_equal(quaternions(curves(arm), "head"), quaternions(base, "head"))
 
 
 def test_the_modules_subpanel_lists_the_modules_under_the_main_panel(bpy_empty):
