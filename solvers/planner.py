@@ -213,9 +213,8 @@ class _Surveyor:
         sign = SIDE_SIGN[side]
         lanes = [self.path.to_world_xy(self.s, sign * lateral + d)
                  for d in (-self.foot.half_width, 0.0, self.foot.half_width)]
-        lane = np.stack([self.terrain.height(p) for p in lanes])
-        fit["lane_max"] = np.where(np.all(np.isnan(lane), 0), np.nan,
-                                   np.nanmax(np.where(np.isnan(lane), -np.inf, lane), 0))
+        # NaN only where no lane has ground
+        fit["lane_max"] = np.fmax.reduce(np.stack([self.terrain.height(p) for p in lanes]), axis=0)
         return fit
 
     def index(self, s):

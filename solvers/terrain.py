@@ -115,8 +115,7 @@ class Union(Terrain):
         self.parts = parts
 
     def height(self, xy):
-        z = np.stack([p.height(xy) for p in self.parts])
-        return np.where(np.all(np.isnan(z), 0), np.nan, np.nanmax(np.where(np.isnan(z), -np.inf, z), 0))
+        return np.fmax.reduce(np.stack([p.height(xy) for p in self.parts]), axis=0)  # NaN: no part
 
 
 class MeshTerrain(Terrain):
