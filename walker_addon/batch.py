@@ -12,9 +12,8 @@ import bpy
 
 from ..solvers.errors import WalkerError
 from .cli import EXIT_FAILED, EXIT_OK, EXIT_USAGE, CLIError
+from ..solvers.gait import MAX_SPEED
 from .fileio import open_blend, same_file, save_blend_atomic
-
-MAX_SPEED = 3.0  # m/s, the top of Object.walker.speed
 
 
 def bake_command(args, blend_loaded: bool) -> int:
@@ -103,8 +102,8 @@ def _bake_one(obj, path, args) -> bool:
         generate_walk(
             scene, obj,
             path=route,
-            speed=args.speed if args.speed is not None else settings.speed,
-            frame_start=args.frame_start if args.frame_start is not None else settings.frame_start,
+            speed=args.speed,  # None: the armature's own settings
+            frame_start=args.frame_start,
             replace_action=args.replace_action,
         )
     except WalkerError as err:

@@ -7,6 +7,7 @@ def _add_armature_menu(self, context):
 
 
 def register():
+    bpy.types.VIEW3D_MT_armature_add.remove(_add_armature_menu)  # never twice (no error if absent)
     bpy.types.VIEW3D_MT_armature_add.append(_add_armature_menu)
 
 

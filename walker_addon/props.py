@@ -10,8 +10,8 @@ import bpy
 from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty,
                        IntProperty, PointerProperty, StringProperty)
 
-from ..presets.loader import parameters
-from ..presets.loader import bonemap_names
+from ..presets.loader import bonemap_names, parameters
+from ..solvers.gait import MAX_SPEED
 
 BODY_SUBSETS = [
     ("UPPER_BODY", "Upper Body", "Spine, chest and head"),
@@ -95,7 +95,9 @@ class WalkerModule(bpy.types.PropertyGroup):
                           description="Apply this module")
 
 
-def _bonemap_items(self, context):
+def _bonemap_items():
+    """The bone-name conventions to choose from: fixed (shipped bone maps), so a static list
+    rather than a callback that would rebuild the strings on every redraw."""
     items = [("AUTO", "Automatic", "Find the bones by their names (Walker Human, Mixamo, Rigify)")]
     items += [(n.upper(), n.replace("_", " ").title(), f"Bone names of the {n} convention")
               for n in bonemap_names()]
@@ -111,7 +113,7 @@ def _settings_annotations():
             name="Terrain", type=bpy.types.Collection, update=_on_change,
             description="Meshes to walk on. Empty: every visible mesh that is not part of the character"),
         "speed": FloatProperty(
-            name="Speed", default=1.33, min=0.2, max=3.0, soft_min=0.4, soft_max=2.2,
+            name="Speed", default=1.33, min=0.2, max=MAX_SPEED, soft_min=0.4, soft_max=2.2,
             unit="VELOCITY", update=_on_change,
             description="Walking speed of the torso. Step length and cadence follow from it (eq. 1, 2)"),
         "frame_start": IntProperty(
@@ -124,7 +126,7 @@ def _settings_annotations():
             name="Set Frame Range", default=True,
             description="Fit the scene's start and end frames to the walk when it is generated"),
         "bone_map": EnumProperty(
-            name="Bone Names", items=_bonemap_items,
+            name="Bone Names", items=_bonemap_items(),
             description="How Walker finds the pelvis, legs, arms and head among the armature's bones"),
         "live": BoolProperty(
             name="Live", default=False, update=_on_change,
