@@ -3,7 +3,7 @@ settings, and a warning while a module overrides a leg (and so its foot placemen
 import bpy
 
 from .modules import LEG_SUBSETS, leg_warning
-from .panel import _WalkerPanel, _wrap
+from .panel import _WalkerPanel, message_box
 
 
 class WALKER_UL_modules(bpy.types.UIList):
@@ -39,9 +39,7 @@ class WALKER_PT_modules(_WalkerPanel, bpy.types.Panel):
             _draw_module(layout, st.modules[st.module_index])
         warning = leg_warning(st)
         if warning:
-            box = layout.box()
-            for i, line in enumerate(_wrap(warning, 44)):
-                box.label(text=line, icon="ERROR" if i == 0 else "BLANK1")
+            message_box(layout, warning, "ERROR")
 
 
 def _draw_module(layout, module):

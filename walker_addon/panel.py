@@ -1,4 +1,6 @@
 """The N-panel (sidebar tab "Walker"): route, speed, terrain, the sliders of each level, Generate."""
+import textwrap
+
 import bpy
 
 from ..presets.loader import parameters
@@ -46,21 +48,14 @@ class WALKER_PT_main(_WalkerPanel, bpy.types.Panel):
         if not st.path:
             layout.label(text="Choose a curve as the route", icon="INFO")
         if st.status:
-            box = layout.box()
-            for i, line in enumerate(_wrap(st.status, 44)):
-                icon = ("ERROR" if st.status_error else "CHECKMARK") if i == 0 else "BLANK1"
-                box.label(text=line, icon=icon)
+            message_box(layout, st.status, "ERROR" if st.status_error else "CHECKMARK")
 
 
-def _wrap(text, width):
-    words, lines, line = text.split(), [], ""
-    for w in words:
-        if len(line) + len(w) + 1 > width and line:
-            lines.append(line)
-            line = w
-        else:
-            line = f"{line} {w}".strip()
-    return lines + ([line] if line else [])
+def message_box(layout, text, icon):
+    """A sentence in a box, wrapped to the sidebar's width, the icon on its first line."""
+    box = layout.box()
+    for i, line in enumerate(textwrap.wrap(text, 44, break_long_words=False, break_on_hyphens=False)):
+        box.label(text=line, icon=icon if i == 0 else "BLANK1")
 
 
 def _group_panel(idname, label, group, parent="WALKER_PT_main"):
