@@ -15,7 +15,6 @@ from mathutils.geometry import interpolate_bezier
 
 from ..presets.loader import bonemap_names, load_bonemap
 from ..solvers.errors import WalkerError
-from ..solvers.path import Path
 from ..solvers.skeleton import SEGMENTS, RigGeometry
 from ..solvers.terrain import MeshTerrain
 
@@ -59,10 +58,6 @@ def _spline_points(spline, resolution):
     if spline.use_cyclic_u and len(pts):
         pts = np.concatenate([pts, pts[:1]])
     return pts
-
-
-def route_path(curve_obj) -> Path:
-    return Path(route_points(curve_obj))
 
 
 # --- terrain -------------------------------------------------------------------------------

@@ -20,6 +20,7 @@ from mathutils import Vector
 
 from ..solvers.errors import WalkerError
 from .fileio import save_blend_atomic, save_pixels_atomic, save_render_atomic
+from . import rig_builder
 from .pipeline import generate_walk
 
 BLEND_NAME = "walker_demo.blend"
@@ -261,12 +262,10 @@ def _add_rig(scene, route, terrain):
     """The Walker Human at the route's start, facing along it, set to walk the route."""
     heading = math.radians(ROUTE_START_HEADING)
     scene.cursor.location = (*ROUTE_START, 0.0)
-    before = set(bpy.data.objects)
     try:
-        bpy.ops.walker.add_rig(height=RIG_HEIGHT)
-    except (RuntimeError, AttributeError) as err:
+        rig = rig_builder.build_walker_human(bpy.context, RIG_HEIGHT)
+    except (RuntimeError, ValueError) as err:
         raise WalkerError(f"could not add the Walker Human rig: {str(err).strip()}") from None
-    rig = next(o for o in bpy.data.objects if o not in before and o.type == "ARMATURE")
     rig.rotation_euler.z = heading + math.pi / 2  # the rig faces -Y at rest
     rig.walker.path = route
     rig.walker.terrain = terrain

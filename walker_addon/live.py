@@ -29,16 +29,17 @@ def setting_changed(settings, context):
 def _tick():
     """Timer: regenerate the armatures whose settings have settled; keep waiting for the rest."""
     now = time.monotonic()
-    settled = [name for name, t in _pending.items() if now - t >= DEBOUNCE]
-    for name in settled:
-        _pending.pop(name, None)
-        regenerate(bpy.data.objects.get(name))
+    _regenerate_pending([name for name, t in _pending.items() if now - t >= DEBOUNCE])
     return DEBOUNCE if _pending else None
 
 
 def flush():
     """Regenerate every pending armature now (tests, and before saving or rendering)."""
-    for name in list(_pending):
+    _regenerate_pending(list(_pending))
+
+
+def _regenerate_pending(names):
+    for name in names:
         _pending.pop(name, None)
         regenerate(bpy.data.objects.get(name))
 

@@ -25,11 +25,6 @@ def show_plan(obj, plan):
     _tag_redraw()
 
 
-def hide_plan(obj):
-    _PLANS.pop(obj.name, None)
-    _tag_redraw()
-
-
 def shown_plan(obj):
     return _PLANS.get(obj.name)
 

@@ -13,7 +13,7 @@ import numpy as np
 
 import bpy
 
-from ..solvers.errors import UnwalkableError, WalkerError
+from ..solvers.errors import WalkerError
 from ..solvers.path import Path
 from ..solvers.planner import Plan
 from ..solvers.style import Style
@@ -57,14 +57,14 @@ class Inputs:
     cache: _Cache
 
 
-def gather(scene, obj, path=None, speed=None, depsgraph=None) -> Inputs:
+def gather(scene, obj, path=None, speed=None) -> Inputs:
     """Adapt the scene for `obj` (an armature with Walker settings), re-using what has not changed."""
     if obj is None or obj.type != "ARMATURE":
         raise WalkerError("select an armature to walk")
     settings = obj.walker
     route = path if path is not None else settings.path
     bpy.context.view_layer.update()  # transforms set by a script are evaluated first
-    depsgraph = depsgraph or bpy.context.evaluated_depsgraph_get()
+    depsgraph = bpy.context.evaluated_depsgraph_get()
     cache = cache_for(obj)
     # route
     points = adapters.route_points(route)
@@ -102,22 +102,19 @@ def gather(scene, obj, path=None, speed=None, depsgraph=None) -> Inputs:
     return Inputs(request, mapping, C, s, cache)
 
 
-def plan_walk(scene, obj, **kw) -> Plan:
+def plan_walk(scene, obj) -> Plan:
     """The footprint plan only (Plan Footprints, the overlay)."""
-    inputs = gather(scene, obj, **kw)
+    inputs = gather(scene, obj)
     return inputs.cache.walker.plan(inputs.request)
 
 
 def generate_walk(scene, obj, path=None, speed=None, frame_start=None, replace_action=False,
                   progress=None):
     """Synthesise and bake `obj`'s walk; return (motion, action). Raises WalkerError with a
-    one-sentence message on bad input or unwalkable terrain (naming where)."""
+    one-sentence message on bad input or unwalkable terrain (naming where); the callers show it
+    in the status line."""
     inputs = gather(scene, obj, path=path, speed=speed)
-    try:
-        motion = inputs.cache.walker.synthesize(inputs.request, progress=progress)
-    except UnwalkableError as err:
-        props.set_status(obj.walker, str(err), error=True)
-        raise
+    motion = inputs.cache.walker.synthesize(inputs.request, progress=progress)
     start = obj.walker.frame_start if frame_start is None else frame_start
     action = bake.bake_motion(obj, motion, inputs.mapping, inputs.C, inputs.s, start, replace_action,
                               overwrite=modules.overwriter(obj, inputs.mapping))
