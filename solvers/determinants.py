@@ -33,7 +33,7 @@ class Determinants:
         self.tilt = np.radians(tilt_deg)
 
     def yaw_offset(self, t):
-        return self.rotation * hermite_keys(self.times, self._rot, self._rot_slopes, t)
+        return self.rotation * self.phase_signal(t)
 
     def roll(self, t):
         return self.tilt * hermite_keys(self.times, self._tilt, self._tilt_slopes, t)

@@ -44,11 +44,11 @@ STEP_UP = 0.03  # m: ground ahead this much above the lift-off sole makes the fo
 ROLL_ON = 0.5  # share of the push-off's angular rate the foot keeps after lift-off
 WARP = 0.25  # share of the swing spent rising in place (step up) or descending in place (step down)
 WARP_ROUND = 0.3  # how much of that share rounds the start and stop of the forward motion
-RAISE_RANGE = (-0.1, 0.6)
+RAISE_RANGE = (-0.1, 0.6)  # metres the in-between points may move from the higher end's level
 FOLD_REACH = 0.6  # the fold applies while the ankle is within this share of the folded leg behind the hip
 REACH_FROM, REACH_UNTIL = 0.15, LOW_AT  # reach is a constraint between these shares of the swing:
 # right after lift-off the in-between points barely move the foot, and later the pelvis, dropping
-# into its valley, closes in; there the swinging leg eases into extension instead (ik.soft_reach)  # metres the in-between points may move from the higher end's level
+# into its valley, closes in; there the swinging leg eases into extension instead (ik.soft_reach)
 
 
 def _h(tau):
