@@ -1,5 +1,6 @@
-"""Real Blender scenes for the walk tests: meshes the engine's analytic scenes mirror, and a way
-to read the baked walk back from the armature, frame by frame, as segment transforms."""
+"""Real Blender scenes for the walk tests: meshes the engine's analytic scenes mirror, and ways
+to read the baked walk back from the armature: frame by frame as segment transforms, its keyed
+frames, its hip centre."""
 import math
 
 import bmesh
@@ -98,3 +99,19 @@ def baked_transforms(obj, mapping, C, s, frames):
             pb = obj.pose.bones[mapping[seg]]
             out[i, j] = obj_m @ np.array(pb.matrix) @ rest_inv[seg] @ G_inv
     return out
+
+
+def keyed_frames(rig):
+    """Sorted frames keyed on the rig's action, and the number of F-Curves keyed."""
+    import blender_setup  # not at the top: `walker bake`'s test builds scenes without it
+
+    fcurves = blender_setup.walker_module("walker_addon.bake")._fcurves(rig.animation_data.action, rig)[0]
+    frames = {round(k.co[0]) for fc in fcurves for k in fc.keyframe_points}
+    return sorted(frames), len(fcurves)
+
+
+def hip_centre(rig, frame):
+    """World midpoint of the posed hip joints at `frame`."""
+    bpy.context.scene.frame_set(frame)
+    pose = rig.pose.bones
+    return np.array(rig.matrix_world @ ((pose["thigh.L"].head + pose["thigh.R"].head) / 2))

@@ -4,7 +4,6 @@ box, the 10° ramp and the stairs with their exact sizes; `walker demo` bakes th
 something and a contact sheet of the walk on the stairs."""
 import argparse
 import contextlib
-import importlib
 import io
 import math
 import re
@@ -16,9 +15,10 @@ import numpy as np
 import pytest
 from mathutils import Vector
 
-demo_scene = importlib.import_module(blender_setup.MODULE + ".walker_addon.demo_scene")
-fileio = importlib.import_module(blender_setup.MODULE + ".walker_addon.fileio")
-bake = importlib.import_module(blender_setup.MODULE + ".walker_addon.bake")
+from scenes import hip_centre, keyed_frames
+
+demo_scene = blender_setup.walker_module("walker_addon.demo_scene")
+fileio = blender_setup.walker_module("walker_addon.fileio")
 
 SAMPLE = 0.01  # m between rays along the route; steps are then located by bisection
 
@@ -173,20 +173,6 @@ def demo_output(tmp_path_factory):
     code, printed = run_demo(out, no_render=False)
     assert code == 0, printed
     return out, printed
-
-
-def hip_centre(rig, frame):
-    """World midpoint of the posed hip joints at `frame`."""
-    bpy.context.scene.frame_set(frame)
-    pose = rig.pose.bones
-    return np.array(rig.matrix_world @ ((pose["thigh.L"].head + pose["thigh.R"].head) / 2))
-
-
-def keyed_frames(rig):
-    """Sorted frames keyed on the rig's action, and the number of F-Curves keyed."""
-    fcurves = bake._fcurves(rig.animation_data.action, rig)[0]
-    frames = {round(k.co[0]) for fc in fcurves for k in fc.keyframe_points}
-    return sorted(frames), len(fcurves)
 
 
 def test_demo_command_without_renders_writes_only_the_blend(bpy_empty, tmp_path):

@@ -1,7 +1,6 @@
 """`walker bake` on real walks: .blend files built with bpy in a subprocess (a floor, straight
 routes, Walker Human rigs), baked by `python -m walker bake` subprocesses and by the Blender
 door's function in-process; outputs are reopened and measured, inputs checked byte for byte."""
-import importlib
 import os
 import re
 import shutil
@@ -15,8 +14,12 @@ import numpy as np
 import pytest
 from conftest import error_line, sha256
 
-cli = importlib.import_module(blender_setup.MODULE + ".walker_addon.cli")
-bake = importlib.import_module(blender_setup.MODULE + ".walker_addon.bake")
+BLENDER_TESTS = str(Path(__file__).parents[1] / "blender")  # scenes.py, shared with those tests
+if BLENDER_TESTS not in sys.path:
+    sys.path.append(BLENDER_TESTS)
+import scenes  # noqa: E402
+
+cli = blender_setup.walker_module("walker_addon.cli")
 
 ROUTE_Y = {"A": 0.0, "B": 2.0}  # each rig walks its own straight route along +X
 ROUTE_END_X = 4.0
@@ -47,7 +50,7 @@ os._exit(0)  # bpy 4.x crashes in its exit destructors once Walker registered cl
 
 def build(target, wall, user):
     """Build a .blend in a bpy subprocess with its own Blender user folder."""
-    script = BUILD.format(scenes_dir=str(Path(__file__).parents[1] / "blender"), routes=ROUTE_Y,
+    script = BUILD.format(scenes_dir=BLENDER_TESTS, routes=ROUTE_Y,
                           end=ROUTE_END_X, wall=wall, wall_x=WALL_X, target=str(target))
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                           timeout=120, env=dict(os.environ, BLENDER_USER_RESOURCES=str(user)))
@@ -74,12 +77,8 @@ def blend(built, tmp_path):
 
 def walk_of(rig):
     """(keyed frames, hip centre at the last one) of a rig's baked action in the open file."""
-    fcurves = bake._fcurves(rig.animation_data.action, rig)[0]
-    frames = sorted({round(k.co[0]) for fc in fcurves for k in fc.keyframe_points})
-    bpy.context.scene.frame_set(frames[-1])
-    pose = rig.pose.bones
-    hips = rig.matrix_world @ ((pose["thigh.L"].head + pose["thigh.R"].head) / 2)
-    return frames, np.array(hips)
+    frames = scenes.keyed_frames(rig)[0]
+    return frames, scenes.hip_centre(rig, frames[-1])
 
 
 def assert_walked(rig, expected_frames):
@@ -214,8 +213,7 @@ def test_blender_door_passes_speed_start_and_replace_on_and_writes_nothing(blend
         out = capsys.readouterr().out
         assert "nothing written (use --output or --save)" in out
         last = int(re.search(r"^walker: A: baked frames 10-(\d+)$", out, re.M).group(1))
-        fcurves = bake._fcurves(rig.animation_data.action, rig)[0]
-        frames = sorted({round(k.co[0]) for fc in fcurves for k in fc.keyframe_points})
+        frames, _ = walk_of(rig)
         assert frames == list(range(10, last + 1))
         assert len(frames) > 1.15 * default  # 1.0 m/s takes longer than the 1.33 m/s default
     finally:
