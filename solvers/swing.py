@@ -127,12 +127,20 @@ class SwingModel:
     def build(cls, stance: StanceModel, legs, hip_at, terrain, margin: float, fold_knee: float,
               profile: Profile | None = None) -> "SwingModel":
         """`hip_at(side, t)` gives world hip positions of one leg at times t; `fold_knee` is the
-        knee flexion (radians) the leg folds to early in the swing."""
+        knee flexion (radians) the leg folds to early in the swing.
+
+        The model's `stance` is `stance` with no heel rocker where the foot steps down past an
+        edge (stair nosing, box rim) just behind its heel: a toe-up landing would swing the heel
+        back into it, so the foot lands flat, as people do going down stairs."""
         plan = stance.plan
         profile = profile or Profile.named("swing")
         first = np.nonzero(np.isfinite(plan.toe_off))[0]
         first = first[first + 2 < len(plan)]
         land = first + 2
+        down = _steps_down(stance, terrain, first, land)  # depends on the plan and feet only
+        place_on = stance.place_on.copy()
+        place_on[land[down]] = 0.0
+        stance = replace(stance, place_on=place_on)
         t0, t1 = plan.toe_off[first], plan.heel_strike[land]
         dur = t1 - t0
         eps = 1e-4
@@ -145,7 +153,7 @@ class SwingModel:
         # moves forward, so it leaves without forward speed; stepping down past a nosing just
         # behind the heel it comes down last, so it arrives without forward speed
         v3 = (stance.ankle(land, phi1 + eps) - a3) / eps * rate1[:, None]
-        up, down = _steps_up(stance, terrain, first, land), _steps_down(stance, terrain, first, land)
+        up = _steps_up(stance, terrain, first, land)
         v0[up, :2] = 0.0
         v3[down, :2] = 0.0
         warp = np.column_stack([np.where(up, WARP, 0.0), np.where(down, WARP, 0.0)])
@@ -161,19 +169,6 @@ class SwingModel:
                     np.zeros(S), np.zeros(S, bool))
         model._fit(legs, hip_at, terrain, margin, fold_knee)
         return model
-
-    @staticmethod
-    def flat_landings(stance: StanceModel, terrain) -> StanceModel:
-        """The stance model with no heel rocker where the foot steps down past an edge (stair
-        nosing, box rim) just behind its heel: a toe-up landing would swing the heel back into
-        it, so the foot lands flat, as people do going down stairs."""
-        plan = stance.plan
-        first = np.nonzero(np.isfinite(plan.toe_off))[0]
-        first = first[first + 2 < len(plan)]
-        down = _steps_down(stance, terrain, first, first + 2)
-        place_on = stance.place_on.copy()
-        place_on[first[down] + 2] = 0.0
-        return replace(stance, place_on=place_on)
 
     # --- the curve ---------------------------------------------------------------------------
     def _ground_path(self, i, tau):

@@ -191,10 +191,10 @@ def _lower_body(support: Support, req: WalkRequest, profiles, progress) -> Lower
         (pos, rot), _ = model.state(t)
         return model.hips(pos, rot), rot
 
-    stance = SwingModel.flat_landings(support.stance, terrain)
-    # §5.3 swing feet
-    swing = SwingModel.build(stance, legs, lambda side, t: hips_at(t)[0][..., side, :], terrain,
+    # §5.3 swing feet; their stance model lands flat where a foot steps down past an edge
+    swing = SwingModel.build(support.stance, legs, lambda side, t: hips_at(t)[0][..., side, :], terrain,
                              st.clearance, np.radians(st.swing_knee), profiles["swing"])
+    stance = swing.stance
     progress(0.6)
 
     # frames: pelvis (lowered where a planted leg would not reach), legs by IK
