@@ -3,7 +3,6 @@ the lines the overlay draws, its handlers, and walks baked through moved and tur
 empties, measured on the baked pose."""
 import math
 import re
-import sys
 import time
 
 import blender_setup
@@ -15,14 +14,8 @@ from mathutils import Vector
 import scenes
 from walker.solvers.skeleton import SEGMENT_INDEX
 
-PACKAGE = blender_setup.MODULE + ".walker_addon"
 ROUTE_END = 6.0
 WALL_X, WALL_DEPTH = 3.0, 0.3
-
-
-def addon(name):
-    """A module of the enabled extension (looked up afresh: enabling may re-import)."""
-    return sys.modules[f"{PACKAGE}.{name}"]
 
 
 @pytest.fixture
@@ -51,13 +44,13 @@ def test_plan_reports_the_unwalkable_spot(rig, capfd):
     assert x == pytest.approx(WALL_X - WALL_DEPTH / 2, abs=0.05) and abs(y) < 0.01
     report = capfd.readouterr().out
     assert f"Warning: {status}" in report  # the operator's report says where, too
-    plan = addon("overlay").shown_plan(rig)
+    plan = blender_setup.walker_module("walker_addon.overlay").shown_plan(rig)
     assert plan.problems and plan.position[:, 0].max() < x  # no footprint beyond the wall
 
 
 def test_plan_reports_steps_and_duration(rig, capfd):
     assert bpy.ops.walker.plan_footprints() == {"FINISHED"}
-    plan = addon("overlay").shown_plan(rig)
+    plan = blender_setup.walker_module("walker_addon.overlay").shown_plan(rig)
     assert not plan.problems and not rig.walker.status_error
     steps, seconds = map(float, re.fullmatch(r"(\d+) steps, ([\d.]+) s", rig.walker.status).groups())
     assert steps == plan.steps == len(plan) - 2
@@ -67,8 +60,8 @@ def test_plan_reports_steps_and_duration(rig, capfd):
 
 
 def test_overlay_lines_outline_every_footprint_and_the_route(rig):
-    plan = addon("pipeline").plan_walk(bpy.context.scene, rig)
-    lines = addon("overlay").overlay_lines(plan)
+    plan = blender_setup.walker_module("walker_addon.pipeline").plan_walk(bpy.context.scene, rig)
+    lines = blender_setup.walker_module("walker_addon.overlay").overlay_lines(plan)
     outlines = plan.outlines()
     for key, side in (("left", 0), ("right", 1)):
         mine = outlines[plan.side == side]
@@ -85,7 +78,7 @@ def test_overlay_lines_outline_every_footprint_and_the_route(rig):
 
 
 def test_overlay_handlers_come_and_go_with_the_extension():
-    overlay = addon("overlay")
+    overlay = blender_setup.walker_module("walker_addon.overlay")
     draw = overlay._handles["draw"]
     assert draw is not None and overlay._on_depsgraph in bpy.app.handlers.depsgraph_update_post
     blender_setup.disable_walker()
@@ -96,7 +89,7 @@ def test_overlay_handlers_come_and_go_with_the_extension():
             bpy.types.SpaceView3D.draw_handler_remove(draw, "WINDOW")
     finally:
         blender_setup.enable_walker()
-    overlay = addon("overlay")
+    overlay = blender_setup.walker_module("walker_addon.overlay")
     assert overlay._handles["draw"] is not None
     assert overlay._on_depsgraph in bpy.app.handlers.depsgraph_update_post
 
@@ -112,7 +105,7 @@ def fire_refresh_timer(overlay):
 
 
 def test_moving_the_route_refreshes_the_shown_plan(rig):
-    overlay = addon("overlay")
+    overlay = blender_setup.walker_module("walker_addon.overlay")
     assert bpy.ops.walker.plan_footprints() == {"FINISHED"}
     fire_refresh_timer(overlay)  # whatever earlier edits scheduled
     before = overlay.shown_plan(rig).position.copy()
@@ -129,7 +122,8 @@ def test_moving_the_route_refreshes_the_shown_plan(rig):
 def test_loading_a_file_forgets_the_old_files_plans_and_caches(rig, tmp_path):
     """A same-named armature in the next file must not show the old file's footprints, and the
     old file's cached engines are let go."""
-    overlay, pipeline = addon("overlay"), addon("pipeline")
+    overlay = blender_setup.walker_module("walker_addon.overlay")
+    pipeline = blender_setup.walker_module("walker_addon.pipeline")
     assert bpy.ops.walker.plan_footprints() == {"FINISHED"}
     assert overlay.shown_plan(rig) is not None and pipeline._CACHES
     name = rig.name
@@ -152,7 +146,7 @@ def footprint_empties(rig):
 def baked_foot(rig, plan, k):
     """(sole point under the ankle, foot yaw) of footprint k's foot in the baked pose, in the
     middle of its foot-flat phase."""
-    geometry, mapping, C, s = addon("pipeline").cache_for(rig).rig
+    geometry, mapping, C, s = blender_setup.walker_module("walker_addon.pipeline").cache_for(rig).rig
     side = "LR"[plan.side[k]]
     fps = bpy.context.scene.render.fps
     frame = rig.walker.frame_start + round(0.5 * (plan.foot_flat[k] + plan.heel_off[k]) * fps)
@@ -165,7 +159,7 @@ def baked_foot(rig, plan, k):
 
 
 def test_edit_footprints_makes_one_arrow_per_footprint(rig):
-    plan = addon("pipeline").plan_walk(bpy.context.scene, rig)
+    plan = blender_setup.walker_module("walker_addon.pipeline").plan_walk(bpy.context.scene, rig)
     assert bpy.ops.walker.edit_footprints() == {"FINISHED"}
     empties = footprint_empties(rig)
     assert len(empties) == len(plan)
@@ -178,7 +172,7 @@ def test_edit_footprints_makes_one_arrow_per_footprint(rig):
 def test_walk_through_footprints_keeps_its_lower_body_across_a_style_change(rig):
     """An upper-body slider re-uses the legs with edited footprints too; moving an empty
     re-plans."""
-    pipeline = addon("pipeline")
+    pipeline = blender_setup.walker_module("walker_addon.pipeline")
     assert bpy.ops.walker.edit_footprints() == {"FINISHED"}
     assert bpy.ops.walker.generate() == {"FINISHED"}
     stats = pipeline.cache_for(rig).walker.stats
@@ -192,7 +186,7 @@ def test_walk_through_footprints_keeps_its_lower_body_across_a_style_change(rig)
 
 
 def test_generate_walks_through_moved_and_turned_footprints(rig):
-    pipeline = addon("pipeline")
+    pipeline = blender_setup.walker_module("walker_addon.pipeline")
     planned = pipeline.plan_walk(bpy.context.scene, rig)
     assert bpy.ops.walker.edit_footprints() == {"FINISHED"}
     empties = footprint_empties(rig)

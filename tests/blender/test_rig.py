@@ -1,7 +1,6 @@
 """`walker.add_rig` builds the Walker Human exactly as `solvers.skeleton` lays it out, and its body
 stands on the ground, is symmetric and deforms with the bones (real bpy, measured)."""
 import math
-import sys
 
 import blender_setup
 import numpy as np
@@ -231,7 +230,7 @@ def test_undo_and_redo_the_operator_step(bpy_empty):
 def test_errors_are_reported_and_cancel(bpy_empty, monkeypatch):
     """A failure inside the builder becomes an ERROR report (bpy.ops turns it into a RuntimeError
     carrying the message) and {'CANCELLED'}, with nothing added to the scene."""
-    rig_builder = sys.modules[blender_setup.MODULE + ".walker_addon.rig_builder"]
+    rig_builder = blender_setup.walker_module("walker_addon.rig_builder")
 
     def broken_layout(height):
         raise ValueError("no layout today")

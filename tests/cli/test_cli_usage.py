@@ -4,15 +4,11 @@ Subprocess tests run `python -m walker` exactly as a user does; in-process tests
 that `bpy.utils.register_cli_command` registered for `blender -b IN.blend -c walker ...` (the bpy
 module cannot dispatch `-c` itself), on a file that is already loaded.
 """
-import sys
 
 import blender_setup
 import bpy
 import pytest
 from conftest import error_line, sha256
-
-CLI_MODULE = blender_setup.MODULE + ".walker_addon.cli"
-
 
 # --- `python -m walker` ---------------------------------------------------------------------
 
@@ -115,7 +111,7 @@ def test_output_over_the_input_is_a_usage_error(run_walker, tmp_path, one_armatu
 
 @pytest.fixture
 def cli():
-    return sys.modules[CLI_MODULE]
+    return blender_setup.walker_module("walker_addon.cli")
 
 
 @pytest.fixture
