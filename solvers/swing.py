@@ -121,7 +121,6 @@ class SwingModel:
     phi: np.ndarray  # (S, 4) Hermite of the foot angle: φ0, dφ0/dτ, φ1, dφ1/dτ
     mtp: np.ndarray  # (S, 2) toe bend at lift-off and its rate in τ
     clearance: np.ndarray  # (S,) least sole clearance over the swing's middle (diagnostic)
-    unreachable: np.ndarray  # (S,) bool: the hip could not reach the ankle somewhere
 
     @classmethod
     def build(cls, stance: StanceModel, legs, hip_at, terrain, margin: float, fold_knee: float,
@@ -166,7 +165,7 @@ class SwingModel:
                     # slap that follows is an impact, not a continuation)
                     np.column_stack([phi0, ROLL_ON * rate0 * dur, phi1, np.zeros(S)]),
                     np.column_stack([stance.lift_off[first], -ROLL_ON * rate0 * dur]),
-                    np.zeros(S), np.zeros(S, bool))
+                    np.zeros(S))
         model._fit(legs, hip_at, terrain, margin, fold_knee)
         return model
 
@@ -306,7 +305,6 @@ class SwingModel:
             hip = hip_at(s_idx, t[m])
             horiz2 = np.sum((hip[..., :2] - ankle[m][..., :2]) ** 2, axis=-1)
             room = leg.reach ** 2 - horiz2
-            self.unreachable[m] = np.any((room < 0) & flight, axis=1)
             reach_b[m] = np.where((tau >= REACH_FROM) & (tau <= REACH_UNTIL) & (room >= 0),
                                   hip[..., 2] - ankle[m][..., 2] - np.sqrt(np.maximum(room, 0.0)), -np.inf)
             d = float(knee_hip_distance(leg, fold_knee))
