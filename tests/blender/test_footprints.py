@@ -12,6 +12,7 @@ import pytest
 from mathutils import Vector
 
 import scenes
+from walker.solvers import metrics as M
 from walker.solvers.skeleton import SEGMENT_INDEX
 
 ROUTE_END = 6.0
@@ -150,12 +151,11 @@ def baked_foot(rig, plan, k):
     side = "LR"[plan.side[k]]
     fps = bpy.context.scene.render.fps
     frame = rig.walker.frame_start + round(0.5 * (plan.foot_flat[k] + plan.heel_off[k]) * fps)
-    T = scenes.baked_transforms(rig, mapping, C, s, [frame])[0, SEGMENT_INDEX[f"foot.{side}"]]
-    sole = geometry.joint("ankle", side).copy()
-    sole[2] = geometry.sole_z
+    transforms = scenes.baked_transforms(rig, mapping, C, s, [frame])
+    T = transforms[0, SEGMENT_INDEX[f"foot.{side}"]]
     pts = geometry.sole_points(side)
     forward = T[:3, :3] @ (pts["toe"] - pts["heel"])
-    return T[:3, :3] @ sole + T[:3, 3], math.atan2(forward[1], forward[0])
+    return M.sole_tracks(transforms, geometry)[side]["mid"][0], math.atan2(forward[1], forward[0])
 
 
 def test_edit_footprints_makes_one_arrow_per_footprint(rig):
