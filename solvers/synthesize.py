@@ -65,6 +65,7 @@ class Support:
     pelvis model through the searched valleys."""
 
     plan: Plan
+    legs: tuple  # LegRest of the left and right leg
     stance: StanceModel
     model: PelvisModel
     determinants: Determinants
@@ -178,14 +179,12 @@ def _support(plan: Plan, req: WalkRequest, profiles, progress) -> Support:
 
     # contact events: the heel rises, and the foot comes flat, when the leg's reach needs it
     stance = stance.with_reach_events(legs, lambda k, t: _hip_of_footprint(model, plan, k, t))
-    return Support(stance.plan, stance, model, dets, keys, chosen, scores)
+    return Support(stance.plan, legs, stance, model, dets, keys, chosen, scores)
 
 
 def _lower_body(support: Support, req: WalkRequest, profiles, progress) -> LowerBody:
-    rig, st, terrain = req.rig, req.style, req.terrain
-    plan, model = support.plan, support.model
-    legs = (LegRest.of(rig, "L"), LegRest.of(rig, "R"))
-    hip_center = rig.hip_center
+    st, terrain = req.style, req.terrain
+    plan, model, legs = support.plan, support.model, support.legs
 
     def hips_at(t):
         (pos, rot), _ = model.state(t)
@@ -207,7 +206,7 @@ def _lower_body(support: Support, req: WalkRequest, profiles, progress) -> Lower
     drop = _reach_drop(model.hips(pos, rot), ankles, legs, req.fps, on_ground)
     pos = pos.copy()
     pos[:, 2] -= drop
-    T[:, SEGMENT_INDEX["pelvis"]] = about_point(rot, hip_center, pos)
+    T[:, SEGMENT_INDEX["pelvis"]] = about_point(rot, model.hip_center, pos)
     hips = model.hips(pos, rot)
     hip_flex = np.zeros((n_frames, 2))
     feet_rest_mtp = (stance.feet[0].mtp, stance.feet[1].mtp)
