@@ -5,7 +5,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import blender_setup  # noqa: E402  (must precede bpy)
 import pytest  # noqa: E402
 
-WALKER = blender_setup.enable_walker()
+blender_setup.enable_walker()
 
 
 @pytest.fixture

@@ -17,18 +17,17 @@ def WalkerError():
 
 def _curve(kind="BEZIER", points=(), cyclic=False, name="Route"):
     data = bpy.data.curves.new(name, "CURVE")
-    if points or kind:
-        spline = data.splines.new(kind)
-        if kind == "BEZIER":
-            spline.bezier_points.add(max(0, len(points) - 1))
-            for bp, p in zip(spline.bezier_points, points):
-                bp.co = p
-                bp.handle_left_type = bp.handle_right_type = "AUTO"
-        else:
-            spline.points.add(max(0, len(points) - 1))
-            for pt, p in zip(spline.points, points):
-                pt.co = (*p, 1.0)
-        spline.use_cyclic_u = cyclic
+    spline = data.splines.new(kind)
+    if kind == "BEZIER":
+        spline.bezier_points.add(max(0, len(points) - 1))
+        for bp, p in zip(spline.bezier_points, points):
+            bp.co = p
+            bp.handle_left_type = bp.handle_right_type = "AUTO"
+    else:
+        spline.points.add(max(0, len(points) - 1))
+        for pt, p in zip(spline.points, points):
+            pt.co = (*p, 1.0)
+    spline.use_cyclic_u = cyclic
     obj = bpy.data.objects.new(name, data)
     bpy.context.scene.collection.objects.link(obj)
     return obj
@@ -108,8 +107,6 @@ def test_terrain_is_visible_meshes_with_modifiers_not_the_character(walker_scene
     route = scenes.route([(0, 0, 0), (6, 0, 0)])
     arm.walker.path = route
     box = scenes.box(3.0, 0.5, 1.0, 0.1, name="Low Box")
-    mod = box.modifiers.new("Thicker", "SOLIDIFY")  # modifiers are applied: the box gets taller?
-    box.modifiers.remove(mod)
     disp = box.modifiers.new("Lift", "DISPLACE")
     disp.strength, disp.direction, disp.mid_level = 0.05, "Z", 0.0  # +5 cm everywhere
     hidden = scenes.box(1.5, 0.4, 1.0, 0.5, name="Hidden Block")

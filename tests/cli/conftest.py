@@ -11,9 +11,9 @@ import blender_setup  # noqa: E402  (must precede bpy)
 import bpy  # noqa: E402
 import pytest  # noqa: E402
 
-WALKER = sys.modules.get(blender_setup.MODULE)
-if WALKER is None or not getattr(WALKER, "__addon_enabled__", False):
-    WALKER = blender_setup.enable_walker()
+_loaded = sys.modules.get(blender_setup.MODULE)  # enabled already when run with tests/blender
+if _loaded is None or not getattr(_loaded, "__addon_enabled__", False):
+    blender_setup.enable_walker()
 
 
 def sha256(path) -> str:
