@@ -13,6 +13,8 @@ from walker.solvers.terrain import MeshTerrain, Stairs, stairs_triangles
 def test_eq1_and_eq2_at_free_speed():
     g = gait_parameters(80 / 60, 1.75)  # 80 m/min, DESIGN's worked example
     assert g.step_length == pytest.approx(0.748, abs=0.001)
+    # the helper the walk tests measure against is eq. 1 with S in m/min, as the paper writes it
+    assert eq1_step_length(80 / 60, 1.75) == pytest.approx(math.sqrt(0.004 * 80 * 1.75))
     assert g.cadence == pytest.approx(107, abs=0.5)
     assert g.step_length * g.step_frequency * 60 == pytest.approx(80, rel=1e-9)  # eq. 2
     assert 0.18 <= g.double_support <= 0.22
@@ -75,7 +77,3 @@ def test_mesh_terrain_matches_analytic_stairs_exactly():
     q = np.array([[-0.8, 0.0]])
     assert roofed.height(q)[0] == pytest.approx(2.1)
     assert roofed.height(q, below=np.array([1.0]))[0] == pytest.approx(0.0)
-
-
-def test_step_length_helper_is_eq1():
-    assert eq1_step_length(1.0, 1.6) == pytest.approx(math.sqrt(0.004 * 60 * 1.6))
