@@ -27,10 +27,10 @@ import numpy as np
 from .bezier import Profile, cubic, handles
 from .determinants import END, MDS, MS, START, Determinants
 from .ik import body_axes, knee_direction, knee_hip_distance, leg_angles_axes, legs_by_side, two_bone
-from .planner import Plan
+from .planner import SIDE_SIGN, Plan
 from .skeleton import RigGeometry
 from .stance import StanceModel
-from .transforms import body_rotation, norm
+from .transforms import apply, body_rotation, norm
 
 GRID = 5  # cells per side, per level (figure 5)
 DEPTH = 0.038  # area A reaches this share of the leg length (3.5 cm at 1.75 m) below the lower
@@ -104,7 +104,10 @@ class PelvisCurve:
 
     def evaluate(self, t):
         """(s, lateral, z) at times t: shape t.shape + (3,)."""
-        i, u = self.locate(t)
+        return self.point(*self.locate(t))
+
+    def point(self, i, u):
+        """(s, lateral, z) on segments i at Bézier parameters u (as `locate` gives them)."""
         c = self.control[i]
         return cubic(c[..., 0, :], c[..., 1, :], c[..., 2, :], c[..., 3, :], u)
 
@@ -151,7 +154,7 @@ def build_keys(plan: Plan, stance: StanceModel, rig: RigGeometry, legs, style, d
     ms_s = plan.s[ms_feet] + plan.foot.heel + SUMMIT_ALONG_FOOT * (plan.foot.toe - plan.foot.heel)
     ms_s[-1] = plan.s[-2] - 0.15 * (plan.s[-2] - plan.s[-3])
     ms_s = np.maximum.accumulate(np.minimum(ms_s, plan.s[-1]))
-    side = np.where(plan.side == 0, 1.0, -1.0)
+    side = SIDE_SIGN[plan.side]
     amp = style.lateral_displacement * style.lateral_scale
     ms_lat = side[ms_feet] * amp
     count = 2 + len(ms_feet) + (len(ms_feet) - 1)
@@ -202,10 +205,11 @@ def _support_height(plan, stance, rig, legs, dets, keys, idx, leg_side, foot, kn
     t = keys.t[idx]
     xy = path.to_world_xy(keys.s[idx], keys.lat[idx])
     rot = body_rotation(path.heading(keys.s[idx]) + dets.yaw_offset(t), 0.0, dets.roll(t))
+    hip_offsets = [leg.hip - rig.hip_center for leg in legs]  # as PelvisModel.hip_offsets
     z = np.empty(len(idx))
     for j in range(len(idx)):
         leg = legs[leg_side[j]]
-        offset = rot[j] @ (leg.hip - 0.5 * (legs[0].hip + legs[1].hip))
+        offset = rot[j] @ hip_offsets[leg_side[j]]
         ankle = stance.ankle(np.array([foot[j]]), np.zeros(1))[0]
         d = float(knee_hip_distance(leg, knee_flexion))
         horiz = np.linalg.norm(xy[j] + offset[:2] - ankle[:2])
@@ -250,8 +254,8 @@ def valley_problem(model: PelvisModel, stance: StanceModel, rig: RigGeometry, le
     t_trail = keys.t[mds - 1][:, None] + (plan.toe_off[trail] - keys.t[mds - 1])[:, None] * lin
     t_lead = plan.heel_strike[lead][:, None] + (keys.t[mds + 1] - plan.heel_strike[lead])[:, None] * lin
     times = np.stack([t_trail, t_lead], axis=1)
-    base = curve.evaluate(times)
     seg, u = curve.locate(times)
+    base = curve.point(seg, u)
     into = seg == (mds - 1)[:, None, None]  # segment ending at the valley
     weight = np.where(into, 3 * u * u * (1 - u) + u ** 3,
                       np.where(seg == mds[:, None, None], (1 - u) ** 3 + 3 * u * (1 - u) ** 2, 0.0))
@@ -260,7 +264,7 @@ def valley_problem(model: PelvisModel, stance: StanceModel, rig: RigGeometry, le
     t_foot, _ = stance.transforms(feet, phi)
     leg_side = plan.side[np.stack([trail, lead], axis=1)]
     ankle_rest = np.stack([legs[0].ankle, legs[1].ankle])[leg_side][:, :, None, :]
-    ankle = np.einsum("...ij,...j->...i", t_foot[..., :3, :3], ankle_rest) + t_foot[..., :3, 3]
+    ankle = apply(t_foot, ankle_rest)
     s_a, s_b = keys.s[mds - 1], keys.s[mds + 1]
     z_a, z_b = keys.z[mds - 1], keys.z[mds + 1]
     # Area A: the valley lies below the lower summit by at most DEPTH of the leg, and within
