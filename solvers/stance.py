@@ -23,7 +23,7 @@ import numpy as np
 from .ik import body_axes, knee_direction, leg_angles_axes, legs_by_side, two_bone
 from .planner import Plan
 from .skeleton import RigGeometry, SIDES
-from .transforms import REST_TO_TRAVEL, about_point, body_rotation, norm, rot_x, rot_y, rot_z, surface_angles
+from .transforms import about_point, body_rotation, norm, rot_x, surface_angles
 
 
 REACH_MARGIN = 0.99  # contact events keep the leg this far inside its reach
@@ -40,7 +40,7 @@ def foot_rotation(yaw, pitch, roll, phi):
     """Rest -> world rotation of a foot on a plane (yaw, pitch, roll) raised toe-up by `phi`
     about its lateral axis (negative: heel up)."""
     yaw, pitch, roll, phi = np.broadcast_arrays(*(np.asarray(x, float) for x in (yaw, pitch, roll, phi)))
-    return rot_z(yaw) @ rot_y(-pitch) @ rot_x(roll) @ rot_y(-phi) @ REST_TO_TRAVEL
+    return body_rotation(yaw, pitch, roll) @ rot_x(-phi)  # as StanceModel.transforms
 
 
 def _round_ramp(x, delta):
@@ -228,7 +228,7 @@ class StanceModel:
         t = span_a[:, None] + (span_b - span_a)[:, None] * np.linspace(0.0, 1.0, samples)
         hip, _ = hip_at(np.repeat(k, samples), t.ravel())
         hip = hip.reshape(len(k), 1, samples, 3)
-        reach = np.array([REACH_MARGIN * leg.reach for leg in legs])[p.side[k]]
+        reach = REACH_MARGIN * legs_by_side(legs, p.side[k]).reach
         # every candidate at once: (footprints, candidates, samples), by broadcasting
         kk, tt, trial = k[:, None, None], t[:, None, :], options[:, :, None]
         events = (p.foot_flat[kk], trial) if which == "push" else (trial, p.heel_off[kk])
