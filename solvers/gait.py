@@ -14,7 +14,7 @@ rise at 31 %; Perry, *Gait Analysis*, ch. 4).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 from .errors import WalkerError
 
@@ -39,10 +39,6 @@ class GaitParams:
     @property
     def step_duration(self) -> float:
         return 1.0 / self.step_frequency
-
-    @property
-    def cycle_duration(self) -> float:
-        return 2.0 / self.step_frequency
 
     @property
     def double_support(self) -> float:
@@ -95,7 +91,3 @@ def gait_parameters(speed: float, height: float, *, step_length: float = 0.0,
     return GaitParams(speed=speed, height=height, step_length=step_length,
                       step_frequency=step_frequency, stance=stance, step_width=step_width,
                       toe_out=math.radians(toe_out_deg))
-
-
-def with_stance(params: GaitParams, stance: float) -> GaitParams:
-    return replace(params, stance=stance)

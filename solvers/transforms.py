@@ -126,11 +126,6 @@ def apply(transform, points):
     return np.einsum("...ij,...j->...i", transform[..., :3, :3], points) + transform[..., :3, 3]
 
 
-def invert_rigid(transform):
-    r = np.swapaxes(transform[..., :3, :3], -1, -2)
-    return rigid(r, -np.einsum("...ij,...j->...i", r, transform[..., :3, 3]))
-
-
 def relative_rigid(parent, child):
     """parent⁻¹ · child for rigid transforms, the translations subtracted before rotating: far
     from the origin this keeps the relative offset exact (a general inverse, or a transposed
@@ -181,7 +176,3 @@ def rotation_angle(m):
     """Angle (radians) of rotation matrices (..., 3, 3)."""
     tr = m[..., 0, 0] + m[..., 1, 1] + m[..., 2, 2]
     return np.arccos(np.clip(0.5 * (tr - 1.0), -1.0, 1.0))
-
-
-def wrap_angle(a):
-    return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
