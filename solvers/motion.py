@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .planner import Plan
-from .skeleton import SEGMENT_INDEX, SEGMENTS, RigGeometry
+from .skeleton import SEGMENT_INDEX, RigGeometry
 from .transforms import apply
 
 
@@ -32,20 +32,3 @@ class Motion:
     def point(self, segment: str, rest_point) -> np.ndarray:
         """World trajectory (F, 3) of a point attached to a segment, given in rest space."""
         return apply(self.segment(segment), np.asarray(rest_point, float))
-
-    def joint(self, kind: str, side: str) -> np.ndarray:
-        """World trajectory of a rig joint ('hip', 'knee', 'ankle', 'heel', 'ball', 'toe', ...)."""
-        owner = {"hip": "thigh", "knee": "shin", "ankle": "foot", "heel": "foot", "ball": "toe",
-                 "toe": "toe", "shoulder": "upper_arm", "elbow": "forearm", "wrist": "forearm"}[kind]
-        return self.point(f"{owner}.{side}", self.rig.joint(kind, side))
-
-    def sole(self, side: str) -> dict:
-        """World heel, ball (contact under the MTP joint) and toe tip trajectories."""
-        pts = self.rig.sole_points(side)
-        return {"heel": self.point(f"foot.{side}", pts["heel"]),
-                "ball": self.point(f"toe.{side}", pts["ball"]),
-                "toe": self.point(f"toe.{side}", pts["toe"])}
-
-    @property
-    def segments(self):
-        return SEGMENTS

@@ -8,8 +8,7 @@ from .errors import WalkerError
 class Style:
     """Every setting of the parameter table, defaults filled in; angles in degrees.
 
-    Immutable: `replace(**changes)` gives a new one. `key(group)` is a hashable snapshot of one
-    group's values, used to cache the stages a change does not affect.
+    Immutable: `replace(**changes)` gives a new one; it hashes and compares by value.
     """
 
     __slots__ = ("_values",)
@@ -42,10 +41,6 @@ class Style:
 
     def as_dict(self) -> dict:
         return dict(self._values)
-
-    def key(self, *groups) -> tuple:
-        table = parameters()
-        return tuple((k, v) for k, v in self._values.items() if table[k].group in groups)
 
     def __eq__(self, other):
         return isinstance(other, Style) and other._values == self._values
