@@ -91,7 +91,7 @@ class PelvisCurve:
         dur = np.diff(k.t)
         p1, p2 = handles(pos[:-1], vel[:-1], pos[1:], vel[1:], dur, s0, s1)
         self.control = np.stack([pos[:-1], p1, p2, pos[1:]], axis=1)  # (n-1, 4, 3)
-        self.phases, self.linear, self.velocity = phases, linear, vel
+        self.phases, self.linear = phases, linear
 
     def locate(self, t):
         """Segment index and Bézier parameter for times t."""
@@ -227,7 +227,6 @@ class ValleyProblem:
     base: np.ndarray  # (n, 2, M, 3) pelvis (s, lat, z) of the provisional curve at those times
     weight: np.ndarray  # (n, 2, M) how much of the valley's displacement each sample follows
     ankle: np.ndarray  # (n, 2, M, 3) support ankle positions
-    foot_rot: np.ndarray  # (n, 2, M, 3, 3)
     leg_side: np.ndarray  # (n, 2) 0 = L, 1 = R
     nominal: np.ndarray  # (n, 2) provisional valley (s, z)
     area: np.ndarray  # (n, 2, 2) [[s_lo, s_hi], [z_lo, z_hi]]
@@ -278,7 +277,7 @@ def valley_problem(model: PelvisModel, stance: StanceModel, rig: RigGeometry, le
     _, rot = model.world(base, times)
     hip_offset = np.einsum("...ij,...j->...i", rot, model.hip_offsets[leg_side][:, :, None, :])
     foot_rot = t_foot[..., :3, :3]
-    return ValleyProblem(mds, times, base, weight, ankle, foot_rot, leg_side, nominal, area,
+    return ValleyProblem(mds, times, base, weight, ankle, leg_side, nominal, area,
                          hip_offset, body_axes(rot), body_axes(foot_rot), knee_direction(foot_rot))
 
 
