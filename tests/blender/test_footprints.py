@@ -120,6 +120,20 @@ def test_moving_the_route_refreshes_the_shown_plan(rig):
     assert np.allclose(after - before, (0.0, 0.5, 0.0), atol=1e-6)
 
 
+def test_baking_the_walk_does_not_re_plan_the_shown_footprints(rig):
+    """Generate moves the armature and its body; that cannot change the plan, so no refresh is
+    scheduled. Moving the ground does schedule one."""
+    overlay = blender_setup.walker_module("walker_addon.overlay")
+    assert bpy.ops.walker.plan_footprints() == {"FINISHED"}
+    fire_refresh_timer(overlay)  # whatever earlier edits scheduled
+    assert bpy.ops.walker.generate() == {"FINISHED"}
+    bpy.context.view_layer.update()
+    assert not fire_refresh_timer(overlay)
+    bpy.data.objects["Floor"].location.z = 0.01
+    bpy.context.view_layer.update()
+    assert fire_refresh_timer(overlay)
+
+
 def test_loading_a_file_forgets_the_old_files_plans_and_caches(rig, tmp_path):
     """A same-named armature in the next file must not show the old file's footprints, and the
     old file's cached engines are let go."""
