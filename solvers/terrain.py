@@ -1,9 +1,9 @@
 """Terrain height samplers (paper §4.2, "terrain status"): vectorised functions of ground position.
 
-Every terrain offers `height(xy) -> z` for points (..., 2), NaN where there is no ground, and
-`normal(xy) -> (..., 3)`. Analytic terrains (flat, ramp, stairs, box, noise, and their union)
-serve the engine's tests; `MeshTerrain` answers exactly from world-space triangles and is what the
-Blender adapter builds from the scene's meshes.
+Every terrain offers `height(xy) -> z` for points (..., 2), NaN where there is no ground (the
+planner fits its own sole planes to these heights). Analytic terrains (flat, ramp, stairs, box,
+noise, and their union) serve the engine's tests; `MeshTerrain` answers exactly from world-space
+triangles (and gives their normals) and is what the Blender adapter builds from the scene's meshes.
 """
 from __future__ import annotations
 
@@ -13,19 +13,10 @@ from .errors import WalkerError
 
 
 class Terrain:
-    """Base: numeric normals from heights; subclasses implement `height`."""
+    """Base: subclasses implement `height`."""
 
     def height(self, xy):
         raise NotImplementedError
-
-    def normal(self, xy, h: float = 2e-3):
-        xy = np.asarray(xy, float)
-        dx = np.array([h, 0.0])
-        dy = np.array([0.0, h])
-        gx = (self.height(xy + dx) - self.height(xy - dx)) / (2 * h)
-        gy = (self.height(xy + dy) - self.height(xy - dy)) / (2 * h)
-        n = np.stack([-gx, -gy, np.ones_like(gx)], -1)
-        return n / np.linalg.norm(n, axis=-1, keepdims=True)
 
 
 class Flat(Terrain):
@@ -34,11 +25,6 @@ class Flat(Terrain):
 
     def height(self, xy):
         return np.full(np.shape(xy)[:-1], self.z, float)
-
-    def normal(self, xy, h=None):
-        n = np.zeros(np.shape(xy)[:-1] + (3,))
-        n[..., 2] = 1.0
-        return n
 
 
 def _along(xy, origin, direction):
@@ -168,7 +154,6 @@ class MeshTerrain(Terrain):
         z = tri[:, :, 2]
         self._rows = np.column_stack([a, v1[:, 1] / det, -v1[:, 0] / det, -v0[:, 1] / det,
                                       v0[:, 0] / det, z[:, 0], z[:, 1] - z[:, 0], z[:, 2] - z[:, 0]])
-        self.bounds = (self.origin, self.origin + extent)
 
     CHUNK = 4096  # query points per pass: keeps the per-candidate arrays in cache
 
@@ -219,7 +204,8 @@ class MeshTerrain(Terrain):
         z = self._query(xy, below)
         return np.where(np.isfinite(z), z, np.nan).reshape(np.shape(xy)[:-1])
 
-    def normal(self, xy, h=None, below=None):
+    def normal(self, xy, below=None):
+        """Unit normal (..., 3) of the triangle `height` finds, NaN where there is none."""
         _, winner = self._query(xy, below, winner=True)
         n = np.where((winner >= 0)[:, None], self.normals[np.maximum(winner, 0)], np.nan)
         return n.reshape(np.shape(xy)[:-1] + (3,))
