@@ -27,13 +27,14 @@ COLUMNS = ("scene", "drift mm", "sink mm", "toe clr mm", "landing mm", "route cm
 def row(name, rig):
     path, terrain = SCENES[name]
     m = Walker().synthesize(WalkRequest(path, terrain, rig))
-    T, times = m.transforms, m.times
-    angles = M.joint_angles(T, rig)
+    times = m.times
+    q = M.summary(m, terrain)
+    angles = q["angles"]
     steady = (times > 2.0) & (times < times[-1] - 2.0)
     knee = max(angles[s]["knee"][steady].max() for s in "LR")
     hip_lo = min(angles[s]["hip"][steady].min() for s in "LR")
     hip_hi = max(angles[s]["hip"][steady].max() for s in "LR")
-    clearance = M.swing_clearances(T, rig, m.plan, times, terrain)[1:-1]
+    clearance = q["clearance"][1:-1]
     steps = M.step_lengths(m.plan)[2:-2]  # steady steps: not the first and last two
     ratio = steps / eq1_step_length(m.plan.gait.speed, rig.height)
     walking = range(3, len(m.plan) - 3)
@@ -42,14 +43,14 @@ def row(name, rig):
     before = [(int(np.ceil(m.plan.heel_strike[k] * m.fps)) - 1, m.plan.side[k]) for k in range(2, len(m.plan))]
     landing = max(m.diagnostics["swing_shortfall"][f, side] for f, side in before)
     return (name,
-            f"{1000 * M.planted_drift(T, rig, m.plan, times):.2f}",
-            f"{1000 * M.penetration(T, rig, terrain):.1f}",
+            f"{1000 * q['drift']:.2f}",
+            f"{1000 * q['penetration']:.1f}",
             f"{1000 * clearance.min():.0f}" if name in LEVEL else "-",
             f"{1000 * landing:.1f}",
-            f"{100 * M.route_distance(T, rig, m.plan.path).max():.1f}",
+            f"{100 * q['route_distance']:.1f}",
             f"{ratio.min():.3f}-{ratio.max():.3f}" if name == "flat" else "-",
             f"{knee:.0f}", f"{knee_hs:.0f}", f"{hip_lo:.0f}..{hip_hi:.0f}",
-            f"{M.smoothness(T)['max_step']:.0f}")
+            f"{q['smoothness']['max_step']:.0f}")
 
 
 def main():
