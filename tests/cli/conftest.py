@@ -1,6 +1,5 @@
 """CLI tests: `python -m walker` as a subprocess (the bpy-module door) and the Blender door's
 function in-process, with Walker enabled as an installed extension."""
-import hashlib
 import os
 import subprocess
 import sys
@@ -14,18 +13,6 @@ import pytest  # noqa: E402
 _loaded = sys.modules.get(blender_setup.MODULE)  # enabled already when run with tests/blender
 if _loaded is None or not getattr(_loaded, "__addon_enabled__", False):
     blender_setup.enable_walker()
-
-
-def sha256(path) -> str:
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
-
-
-def error_line(result):
-    """The single stderr line of a failed run (and no traceback)."""
-    assert "Traceback" not in result.stderr + result.stdout
-    lines = result.stderr.splitlines()
-    assert len(lines) == 1, result.stderr
-    return lines[0]
 
 
 @pytest.fixture

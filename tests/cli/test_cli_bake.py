@@ -12,7 +12,7 @@ import blender_setup
 import bpy
 import numpy as np
 import pytest
-from conftest import error_line, sha256
+from cli_checks import error_line, sha256
 
 BLENDER_TESTS = str(Path(__file__).parents[1] / "blender")  # scenes.py, shared with those tests
 if BLENDER_TESTS not in sys.path:

@@ -8,7 +8,7 @@ module cannot dispatch `-c` itself), on a file that is already loaded.
 import blender_setup
 import bpy
 import pytest
-from conftest import error_line, sha256
+from cli_checks import error_line, sha256
 
 # --- `python -m walker` ---------------------------------------------------------------------
 
