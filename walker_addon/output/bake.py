@@ -143,7 +143,7 @@ def bake_motion(
         _bake_rigify(armature, motion, mapping, frame, frames, channels, overwrite, keying)
     else:
         _bake_bones(armature, motion, mapping, frame, frames, channels, overwrite, keying)
-    ownership.mark(action)
+    ownership.mark(action, channels.written)
     return action
 
 
@@ -313,6 +313,8 @@ def write_keys(channels, data_path, values, frames, group):
         fc.keyframe_points.add(n)
         co = np.empty(2 * n, np.float32)
         co[0::2], co[1::2] = frames, values[:, index]
+        mode = np.full(n, _LINEAR, np.int32)
         fc.keyframe_points.foreach_set("co", co)
-        fc.keyframe_points.foreach_set("interpolation", np.full(n, _LINEAR, np.int32))
+        fc.keyframe_points.foreach_set("interpolation", mode)
         fc.update()
+        channels.written[(data_path, index)] = (co, mode)

@@ -36,7 +36,8 @@ def _channelbag(action, slot, ensure: bool):
 class Channels:
     """Writable F-Curves of one object's animation in an action: `fcurves` (iterate), `clear()`
     and `new(data_path, index, group)`, which makes an F-Curve in the named group. Without an
-    object (an action made for no one yet) the keys go to a new object slot."""
+    object (an action made for no one yet) the keys go to a new object slot. `written` holds
+    what the baker keyed since the last `clear()` (for ownership.mark)."""
 
     def __init__(self, action, obj=None):
         self.action = action
@@ -49,10 +50,12 @@ class Channels:
             self._bag = None
             self.fcurves = action.fcurves
         self._groups = {}
+        self.written = {}
 
     def clear(self):
         """Remove every F-Curve and its group."""
         self.fcurves.clear()
+        self.written = {}
         groups = (self._bag or self.action).groups
         for group in list(groups):
             groups.remove(group)

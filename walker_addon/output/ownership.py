@@ -29,25 +29,45 @@ BAKED_NAME = "walker_action"  # the name the action had when Walker wrote them
 
 def fingerprint(action) -> str:
     """A hash of every key of every F-Curve of the action (all slots), in a stable order."""
-    digest = hashlib.sha1()
-    curves = sorted(compat.all_fcurves(action), key=lambda fc: (fc.data_path, fc.array_index))
-    for fc in curves:
+    curves = []
+    for fc in compat.all_fcurves(action):
         points = fc.keyframe_points
         co = np.empty(2 * len(points), np.float32)  # as Blender stores them: no conversion
         mode = np.empty(len(points), np.int32)
         points.foreach_get("co", co)
         points.foreach_get("interpolation", mode)
-        digest.update(f"{fc.data_path}[{fc.array_index}]:{len(points)};".encode())
+        curves.append((fc.data_path, fc.array_index, co, mode))
+    return _digest(curves)
+
+
+def _digest(curves) -> str:
+    """The fingerprint of (data path, index, float32 co pairs, int32 interpolations) curves."""
+    digest = hashlib.sha1()
+    for path, index, co, mode in sorted(curves, key=lambda c: (c[0], c[1])):
+        digest.update(f"{path}[{index}]:{len(mode)};".encode())
         digest.update(co.tobytes())
         digest.update(mode.tobytes())
     return digest.hexdigest()
 
 
-def mark(action):
-    """Record that Walker wrote the action's keys as they are now."""
+def mark(action, written=None):
+    """Record that Walker wrote the action's keys as they are now. `written` ({(data path,
+    index): (co, interpolation)} as the baker handed them to Blender, compat.Channels) spares
+    reading every key back (about 20 ms for a 100-step walk) when it is exactly the action's
+    F-Curves; anything else is read."""
     action[WALKER_TAG] = True
-    action[FINGERPRINT] = fingerprint(action)
+    action[FINGERPRINT] = _written_digest(action, written) or fingerprint(action)
     action[BAKED_NAME] = action.name
+
+
+def _written_digest(action, written) -> str | None:
+    """The fingerprint of the keys `written`, or None unless they are all the action has."""
+    if not written:
+        return None
+    have = {(fc.data_path, fc.array_index): len(fc.keyframe_points) for fc in compat.all_fcurves(action)}
+    if have != {key: len(mode) for key, (_, mode) in written.items()}:
+        return None
+    return _digest([(*key, co, mode) for key, (co, mode) in written.items()])
 
 
 def players(action, armature=None) -> list[str]:

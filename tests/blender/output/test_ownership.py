@@ -10,6 +10,7 @@ import scenes
 
 bake = blender_setup.walker_module("walker_addon.output.bake")
 compat = blender_setup.walker_module("walker_addon.output.compat")
+ownership = blender_setup.walker_module("walker_addon.output.ownership")
 
 
 def _same(a: dict, b: dict) -> bool:
@@ -40,6 +41,14 @@ def _refused_then_kept(arm, mine, reason):
     assert bpy.ops.walker.generate() == {"FINISHED"}  # the new walk is Walker's: no question
     assert arm.animation_data.action == new
     return new
+
+
+def test_the_fingerprint_of_the_keys_handed_over_is_the_one_read_back(walked):
+    walk = walked.animation_data.action  # marked from the baker's own buffers, not read back
+    assert walk[ownership.FINGERPRINT] == ownership.fingerprint(walk)
+    curve = compat.played_fcurves(walked)[0]
+    curve.keyframe_points[3].interpolation = "BEZIER"  # an edit of the mode alone shows
+    assert walk[ownership.FINGERPRINT] != ownership.fingerprint(walk)
 
 
 def test_an_unedited_walk_is_regenerated_without_asking_even_after_reload(walked, tmp_path):
