@@ -205,28 +205,30 @@ class MeshTerrain(Terrain):
         return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
 
     def _query_chunk(self, q, lim, winner):
-        ij = np.floor((q - self.origin) / self.cell).astype(np.int64)
-        # one unsigned comparison per axis: a negative index wraps past the grid
-        nx, ny = (np.uint64(n) for n in self.shape)
-        inside = (ij[:, 0].view(np.uint64) < nx) & (ij[:, 1].view(np.uint64) < ny)
-        cid = np.where(inside, ij[:, 0] * self.shape[1] + ij[:, 1], 0)
-        start, stop = self._cell_start[cid], self._cell_start[cid + 1]
-        counts = np.where(inside, stop - start, 0)
+        f = (q - self.origin) * (1.0 / self.cell)
+        ij = f.astype(np.int64)  # truncated: a point before the grid is caught by f >= 0
+        inside = (f[:, 0] >= 0) & (f[:, 1] >= 0) & (ij[:, 0] < self.shape[0]) & (ij[:, 1] < self.shape[1])
+        cid = ij[:, 0] * self.shape[1] + ij[:, 1]
+        cid[~inside] = len(self._cell_start) - 1  # past the last cell: no candidates
+        start = self._cell_start.take(cid)
+        counts = self._cell_start.take(cid + 1, mode="clip") - start
+        first = np.cumsum(counts) - counts
         point = np.repeat(np.arange(len(q)), counts)
-        k = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
-        t = self._cell_tris[start[point] + k]
-        z, hit = _hits(self._rows[t], q[point], None if lim is None else lim[point])
+        k = np.arange(len(point)) - first.take(point)
+        t = self._cell_tris.take(start.take(point) + k)
+        below = None if lim is None else lim.take(point)
+        z, hit = _hits(self._rows.take(t, axis=0), q.take(point, axis=0), below)
         if self.headroom > 0:
-            hit = self._standable(z, hit, point, counts, self._depth[t])
+            hit = self._standable(z, hit, point, counts, self._depth.take(t))
             z = np.where(hit, z, -np.inf)
         best_z = np.full(len(q), -np.inf)
         has = counts > 0  # candidates are grouped by point, in order: reduce each group
         if has.any():
-            best_z[has] = np.maximum.reduceat(z, (np.cumsum(counts) - counts)[has])
+            best_z[has] = np.maximum.reduceat(z, first[has])
         if not winner:  # heights only: the winning triangle is for normals
             return best_z
         best = np.full(len(q), -1)
-        is_best = hit & (z == best_z[point])
+        is_best = hit & (z == best_z.take(point))
         best[point[is_best]] = t[is_best]
         return best_z, best
 
