@@ -45,7 +45,8 @@ class Path:
             kernel = np.ones(2 * k + 1) / (2 * k + 1)
             d = np.stack([np.convolve(np.pad(d[:, i], k, mode="edge"), kernel, "valid") for i in range(2)], 1)
         self._tangent = d / np.linalg.norm(d, axis=1, keepdims=True)
-        self._point_tangent = None
+        self._point_tangent = None  # (4, N): x, y and the tangent, for to_world_xy
+        self._transposed = {}
         self._heading = np.unwrap(np.arctan2(self._tangent[:, 1], self._tangent[:, 0]))
 
     @staticmethod
@@ -62,16 +63,31 @@ class Path:
             )
 
     def _lookup(self, table, s):
+        """Linear interpolation of a per-sample table (N,) or (N, k) at route positions `s`."""
         if isinstance(s, (float, int)):  # one position (the planner's steps): no array set-up
             f = min(max(float(s), 0.0), self.length) / self.spacing
             i = min(int(f), len(self.s) - 2)
             w = f - i
             return table[i] * (1 - w) + table[i + 1] * w
+        if table.ndim == 1:
+            return self._blend(table, s)
+        return np.moveaxis(self._blend(self._columns(table), s), 0, -1)
+
+    def _blend(self, columns, s):
+        """`_lookup` of (N,) or (k, N) columns, giving (...) or (k, ...): each component on its
+        own, so no arithmetic broadcasts over a short last axis (slow in numpy)."""
         s = np.clip(np.asarray(s, float), 0.0, self.length)
         f = s / self.spacing
         i = np.minimum(f.astype(int), len(self.s) - 2)
-        w = (f - i)[..., None] if table.ndim == 2 else f - i
-        return table[i] * (1 - w) + table[i + 1] * w
+        w = f - i
+        return columns.take(i, axis=-1) * (1 - w) + columns.take(i + 1, axis=-1) * w
+
+    def _columns(self, table):
+        """The (k, N) transposed copy of a (N, k) table, made once."""
+        found = self._transposed.get(id(table))
+        if found is None or found[0] is not table:
+            found = self._transposed[id(table)] = (table, np.ascontiguousarray(table.T))
+        return found[1]
 
     def point(self, s):
         return self._lookup(self.xy, s)
@@ -92,11 +108,13 @@ class Path:
         """Point `lateral` metres to the left of the route at distance `s` (one table lookup
         for point and tangent: the valley search calls this on every candidate)."""
         if self._point_tangent is None:
-            self._point_tangent = np.concatenate([self.xy, self._tangent], axis=1)
-        pt = self._lookup(self._point_tangent, s)
-        tx, ty = pt[..., 2], pt[..., 3]
+            self._point_tangent = np.concatenate([self.xy, self._tangent], axis=1).T.copy()
+        if isinstance(s, (float, int)):
+            x, y, tx, ty = self._lookup(self._point_tangent.T, s)
+        else:
+            x, y, tx, ty = self._blend(self._point_tangent, s)
         k = np.asarray(lateral, float) / np.sqrt(tx * tx + ty * ty)
-        return np.stack([pt[..., 0] - k * ty, pt[..., 1] + k * tx], axis=-1)
+        return np.stack([x - k * ty, y + k * tx], axis=-1)
 
     def distance(self, xy):
         """Horizontal distance from each point (..., 2) to the route polyline."""
