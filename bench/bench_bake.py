@@ -1,5 +1,8 @@
-"""Walker's generate-and-bake of a 100-step walk over stairs on a Walker Human in real bpy, beside
-Blender's own `bpy.ops.nla.bake` of the same frames on the same rig, measured in the same run.
+"""Issue #13's table in one run: Walker's Generate Walk (the operator) of a 100-step walk over
+stairs on a Walker Human in real bpy, beside Blender's own `bpy.ops.nla.bake` of the same frames
+on the same rig; the first Generate in a fresh file; the 20-step slider changes against a 30 fps
+frame (bench_live); the cost exponent over 25, 100 and 500 steps and the peak memory of a
+2000-step walk (bench_scale).
 
 nla.bake plays the walk action back (pose bones, visual keying off) and keys every bone's pose
 into a new action frame by frame: Blender baking the same frames. The two actions are compared
@@ -12,11 +15,14 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+import bench_live  # noqa: E402
+import bench_scale  # noqa: E402
 import numpy as np  # noqa: E402
 from common import Course, blender, blender_course, leave, median_time, ms, print_table  # noqa: E402
 
 FLIGHTS = 4  # about 100 steps, as bench_planning
 REPEAT = 5
+FRESH = 3  # fresh files for the first Generate
 
 
 def main():
@@ -24,11 +30,15 @@ def main():
     from walker.walker_addon import pipeline
     from walker.walker_addon.output import bake
 
-    rig = blender_course(bpy, Course(FLIGHTS))
+    first_s = median_time(lambda: bpy.ops.walker.generate(), FRESH, before=lambda: fresh_course(bpy))[0]
+    rig = fresh_course(bpy)
     scene = bpy.context.scene
-    cold_s, (motion, walk) = median_time(
-        lambda: pipeline.generate_walk(scene, rig), REPEAT, before=pipeline.clear_caches
+    cold_s, _ = median_time(lambda: bpy.ops.walker.generate(), REPEAT, before=pipeline.clear_caches)
+    speeds = iter([rig.walker.speed * f for f in (0.98, 1.0) * REPEAT])
+    replan_s, _ = median_time(
+        lambda: bpy.ops.walker.generate(), REPEAT, before=lambda: setattr(rig.walker, "speed", next(speeds))
     )
+    motion, walk = pipeline.generate_walk(scene, rig)
     inputs = pipeline.gather(scene, rig)
     bake_s, _ = median_time(
         lambda: bake.bake_motion(rig, motion, inputs.mapping, inputs.frame, rig.walker.frame_start), REPEAT
@@ -36,22 +46,44 @@ def main():
     first, last = rig.walker.frame_start, rig.walker.frame_start + motion.frames - 1
     nla_s, baked = median_time(lambda: nla_bake(bpy, rig, walk, first, last), 3)
     drift = pose_difference(scene, rig, walk, baked, range(first, last + 1, 25))
-    bones = len(rig.pose.bones)
+    steps, budget, bones = motion.plan.steps, bench_live.FRAME_BUDGET, len(rig.pose.bones)
     rows = [
-        ("Walker generate + bake (cold caches)", ms(cold_s)),
+        (f"Generate Walk after a change that re-plans ({steps} steps)", ms(replan_s)),
+        ("Generate Walk, cold caches", ms(cold_s)),
+        (f"Blender nla.bake of those {motion.frames} frames", ms(nla_s)),
+        ("ratio generate (re-plan) / nla.bake", f"{replan_s / nla_s:.2f} (goal <= 0.25)"),
+        ("steps per second, end to end (re-plan)", f"{steps / replan_s:,.0f} (goal >= 1000)"),
+        (f"first Generate in a fresh file ({steps} steps)", f"{ms(first_s)} (goal <= 300 ms)"),
+    ]
+    for name, (seconds, ran) in bench_live.slider_changes(bpy, bench_live.slider_rig(bpy)).items():
+        rows.append(
+            (
+                f"'{name}' slider change, 20 steps",
+                f"{ms(seconds)} = {seconds / budget:.2f} x 1/30 s (goal <= 1); {bench_live.describe(ran)}",
+            )
+        )
+    rows += bench_scale.scale_rows(bpy)
+    rows += [
         ("Walker bake only (keyframe_points.add + foreach_set)", ms(bake_s)),
-        ("Blender nla.bake of the same frames", ms(nla_s)),
-        ("Walker generate + bake / nla.bake", f"{cold_s / nla_s:.2f} (goal <= 0.25)"),
-        ("steps per second, generate + bake", f"{motion.plan.steps / cold_s:,.0f} (goal >= 1000)"),
         ("nla.bake / Walker bake only", f"{nla_s / bake_s:.1f}x"),
         ("pose difference, nla.bake vs Walker", f"{drift:.1e} (max over bone matrices)"),
     ]
     print_table(
-        f"Baking {motion.plan.steps} steps, {motion.frames} frames x {bones} bones over "
-        f"stairs (Blender {bpy.app.version_string}; median of {REPEAT}, nla.bake of 3)",
+        f"Issue #13 in one run (Blender {bpy.app.version_string}; {bones} bones; "
+        f"medians of {REPEAT}, nla.bake of 3, first Generate of {FRESH} fresh files)",
         rows,
     )
     leave(bpy)
+
+
+def fresh_course(bpy):
+    """A fresh file with the stairs course and a Walker Human set to walk it, active; caches
+    emptied as in a new session."""
+    from walker.walker_addon import pipeline
+
+    bpy.ops.wm.read_homefile(use_empty=True)
+    pipeline.clear_caches()
+    return blender_course(bpy, Course(FLIGHTS))
 
 
 def nla_bake(bpy, rig, walk, first, last):

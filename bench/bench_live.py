@@ -26,13 +26,12 @@ def main():
 
     rig = blender_course(bpy, Course(0, flat=ROUTE))
     scene = bpy.context.scene
-    settings = rig.walker
     first_s, (motion, _) = median_time(
         lambda: pipeline.generate_walk(scene, rig), REPEAT, before=pipeline.clear_caches
     )
     inputs = pipeline.gather(scene, rig)
     bake_s, _ = median_time(
-        lambda: bake.bake_motion(rig, motion, inputs.mapping, inputs.frame, settings.frame_start), REPEAT
+        lambda: bake.bake_motion(rig, motion, inputs.mapping, inputs.frame, rig.walker.frame_start), REPEAT
     )
     rows = [
         (
@@ -41,15 +40,7 @@ def main():
         ),
         ("  of which the bake alone", ms(bake_s)),
     ]
-    for name in SLIDERS:
-        before = counts(pipeline.cache_for(rig))
-        values = iter([getattr(settings, name) * f for f in (0.6, 1.0) * REPEAT])
-
-        def change(name=name, values=values):
-            setattr(settings, name, next(values))
-
-        seconds, _ = median_time(lambda: pipeline.generate_walk(scene, rig), REPEAT, before=change)
-        ran = {k: v - before[k] for k, v in counts(pipeline.cache_for(rig)).items()}
+    for name, (seconds, ran) in slider_changes(bpy, rig).items():
         rows.append(
             (
                 f"'{name}' change: re-synthesis + bake",
@@ -58,14 +49,37 @@ def main():
                 "faster than the first)",
             )
         )
-        rows.append(
-            (
-                f"  ran again over {REPEAT} changes",
-                ", ".join(f"{k} {v}" for k, v in ran.items() if v) + "; " + reused(ran),
-            )
-        )
+        rows.append((f"  ran again over {REPEAT} changes", describe(ran)))
     print_table(f"Live slider change on a {ROUTE:.0f} m walk (median of {REPEAT})", rows)
     leave(bpy)
+
+
+def slider_rig(bpy):
+    """A fresh scene with the 20-step walk of the slider measurements, generated once."""
+    from walker.walker_addon import pipeline
+
+    bpy.ops.wm.read_homefile(use_empty=True)
+    rig = blender_course(bpy, Course(0, flat=ROUTE))
+    pipeline.generate_walk(bpy.context.scene, rig)
+    return rig
+
+
+def slider_changes(bpy, rig) -> dict:
+    """{slider: (median seconds of a change's re-synthesis + bake, {adapter or stage: runs})}
+    over REPEAT changes of each of SLIDERS, as the live update makes them."""
+    from walker.walker_addon import pipeline
+
+    scene, settings, out = bpy.context.scene, rig.walker, {}
+    for name in SLIDERS:
+        before = counts(pipeline.cache_for(rig))
+        values = iter([getattr(settings, name) * f for f in (0.6, 1.0) * REPEAT])
+
+        def change(name=name, values=values):
+            setattr(settings, name, next(values))
+
+        seconds, _ = median_time(lambda: pipeline.generate_walk(scene, rig), REPEAT, before=change)
+        out[name] = seconds, {k: v - before[k] for k, v in counts(pipeline.cache_for(rig)).items()}
+    return out
 
 
 def counts(cache) -> dict:
@@ -73,13 +87,15 @@ def counts(cache) -> dict:
     return {**{f"adapt {k}": v for k, v in cache.stats.items()}, **cache.engine.stats}
 
 
-def reused(ran: dict) -> str:
+def describe(ran: dict) -> str:
+    """What ran again and what was re-used."""
     kept = [
         k
         for k in ("adapt route", "adapt terrain", "adapt rig", "plan", "support", "swing")
         if ran.get(k) == 0
     ]
-    return "re-used: " + (", ".join(kept) if kept else "nothing")
+    done = ", ".join(f"{k} {v}" for k, v in ran.items() if v)
+    return f"{done}; re-used: " + (", ".join(kept) if kept else "nothing")
 
 
 if __name__ == "__main__":

@@ -21,6 +21,13 @@ REPEAT = 3
 
 def main():
     bpy = blender()
+    rows = scale_rows(bpy)
+    print_table(f"Generate + bake against route length, flat floor (median of {REPEAT})", rows)
+    leave(bpy)
+
+
+def scale_rows(bpy) -> list:
+    """Rows: each of STEPS' generate + bake, the exponent over them and the LONG walk's peak."""
     from walker.walker_addon import pipeline
 
     rows, steps, seconds = [], [], []
@@ -41,8 +48,7 @@ def main():
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
     rows.append((f"peak memory, {motion.plan.steps} steps (tracemalloc)", f"{peak / 2**20:,.0f} MiB"))
-    print_table(f"Generate + bake against route length, flat floor (median of {REPEAT})", rows)
-    leave(bpy)
+    return rows
 
 
 def _walk(bpy, steps: int):
