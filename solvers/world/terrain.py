@@ -122,6 +122,7 @@ class MeshTerrain(Terrain):
 
     CHUNK = 4096  # query points per pass: keeps the per-candidate arrays in cache
     MAX_CELLS = 1_000_000  # the grid coarsens rather than grow past this
+    FINE, FINE_CELLS = 0.1, 100_000  # m, cells: see __init__
 
     def __init__(
         self,
@@ -157,13 +158,17 @@ class MeshTerrain(Terrain):
         self.triangles, self.normals = tri, n
         self.origin = lo.min(axis=0) - 1e-6
         extent = hi.max(axis=0) + 1e-6 - self.origin
-        if cell is None:  # about four triangles' worth of area per cell, within sane bounds
+        if cell is None:  # about four triangles' worth of area per cell, within sane bounds,
+            # and no coarser than FINE while that stays within FINE_CELLS: most cells of a floor
+            # or a tread are then level, or inside one triangle (_level_cells)
             cell = float(np.clip(np.sqrt(np.prod(extent) / len(tri)) * 0.7, 0.02, 0.25))
+            cell = min(cell, max(self.FINE, float(np.sqrt(np.prod(extent) / self.FINE_CELLS))))
         self.cell = max(cell, float(np.sqrt(np.prod(extent) / self.MAX_CELLS)))
         self.shape = np.maximum(np.ceil(extent / self.cell).astype(int), 1)
         self._bucket(lo, hi)
         self._rows = _barycentric_rows(tri)
         self._depth = depth
+        self._level_cells()
 
     def _bucket(self, lo, hi):
         """Candidate lists: the triangles that touch each grid cell (those whose bounding box
@@ -186,6 +191,34 @@ class MeshTerrain(Terrain):
         self._cell_tris = tri_id[order]
         self._cell_start = np.searchsorted(cell_id[order], np.arange(self.shape[0] * self.shape[1] + 1))
 
+    def _level_cells(self):
+        """Per cell (and the empty one past the last) the height `z` of its candidates where
+        they are all level at one height (a floor, a tread), else NaN, and `full` where one of
+        them covers the whole cell. Over a level cell a point's height is that z if any
+        candidate holds it (no storeys to choose between), over a full one without a test."""
+        n_cells = len(self._cell_start) - 1
+        corners_z = self.triangles[:, :, 2]
+        flat = np.all(corners_z == corners_z[:, :1], axis=1)
+        cell = np.repeat(np.arange(n_cells), np.diff(self._cell_start))
+        z = corners_z[self._cell_tris, 0]
+        lo = np.full(n_cells + 1, np.inf)
+        hi = np.full(n_cells + 1, -np.inf)
+        np.minimum.at(lo, cell, np.where(flat[self._cell_tris], z, -np.inf))
+        np.maximum.at(hi, cell, np.where(flat[self._cell_tris], z, np.inf))
+        self._cell_z = np.where(lo == hi, lo, np.nan)
+        ix, iy = np.divmod(cell, self.shape[1])
+        corner = self.origin + self.cell * np.stack([ix, iy], -1)
+        rows = self._rows[self._cell_tris]
+        inside = np.ones(len(cell), bool)
+        for dx, dy in ((0, 0), (1, 0), (0, 1), (1, 1)):  # a corner strictly within: no tolerance
+            px, py = (corner + self.cell * np.array([dx, dy]) - rows[:, :2]).T
+            u = px * rows[:, 2] + py * rows[:, 3]
+            v = px * rows[:, 4] + py * rows[:, 5]
+            inside &= (u >= 0) & (v >= 0) & (u + v <= 1)
+        full = np.zeros(n_cells + 1, bool)
+        full[cell[inside]] = True
+        self._cell_full = full & np.isfinite(self._cell_z)
+
     def _query(self, xy, below=None, winner=False):
         """Highest hit z (or -inf) per query point; with `winner`, (z, its triangle or -1)."""
         q = np.asarray(xy, float).reshape(-1, 2)
@@ -205,11 +238,53 @@ class MeshTerrain(Terrain):
         return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
 
     def _query_chunk(self, q, lim, winner):
-        f = (q - self.origin) * (1.0 / self.cell)
+        """The highest standable hit per point: over level cells (`_level_cells`) the cell's
+        height where a candidate holds the point, elsewhere every candidate tested (`_tested`)."""
+        cid = self._cells(q)
+        if winner:
+            return self._tested(q, lim, cid, True)
+        z = self._cell_z.take(cid)
+        best = np.full(len(q), -np.inf)
+        full = self._cell_full.take(cid)
+        best[full] = z[full]
+        level = np.nonzero(np.isfinite(z) & ~full)[0]
+        if len(level):
+            best[level] = self._level(q.take(level, axis=0), cid.take(level), z.take(level))
+        other = np.nonzero(np.isnan(z))[0]
+        if len(other):
+            best[other] = self._tested(q.take(other, axis=0), _take(lim, other), cid.take(other), False)
+        if lim is not None:
+            best[(best > lim + 1e-6) & ~np.isnan(z)] = -np.inf  # a level surface above `below`
+        return best
+
+    def _cells(self, q):
+        """Grid cell of each point (N, 2); points off the grid get the empty cell past the last."""
+        f = (q - self.origin) / self.cell  # as _bucket divides
         ij = f.astype(np.int64)  # truncated: a point before the grid is caught by f >= 0
         inside = (f[:, 0] >= 0) & (f[:, 1] >= 0) & (ij[:, 0] < self.shape[0]) & (ij[:, 1] < self.shape[1])
         cid = ij[:, 0] * self.shape[1] + ij[:, 1]
         cid[~inside] = len(self._cell_start) - 1  # past the last cell: no candidates
+        return cid
+
+    def _level(self, q, cid, z):
+        """Heights of points over level cells: the cell's `z` where any candidate holds the
+        point (tested one candidate at a time, the points still unheld), else -inf."""
+        start = self._cell_start.take(cid)
+        counts = self._cell_start.take(cid + 1) - start
+        out = np.full(len(q), -np.inf)
+        todo = np.arange(len(q))
+        for k in range(int(counts.max(initial=0))):
+            todo = todo[counts.take(todo) > k]
+            if not len(todo):
+                break
+            t = self._cell_tris.take(start.take(todo) + k)
+            held = _hits(self._rows.take(t, axis=0), q.take(todo, axis=0), None)[1]
+            out[todo[held]] = z.take(todo[held])
+            todo = todo[~held]
+        return out
+
+    def _tested(self, q, lim, cid, winner):
+        """_query_chunk testing every candidate of each point's cell."""
         start = self._cell_start.take(cid)
         counts = self._cell_start.take(cid + 1, mode="clip") - start
         first = np.cumsum(counts) - counts
@@ -271,6 +346,11 @@ class MeshTerrain(Terrain):
         return n.reshape(np.shape(xy)[:-1] + (3,))
 
 
+def _take(values, rows):
+    """values[rows] of an optional array."""
+    return None if values is None else values.take(rows)
+
+
 def _edge_planes(tri_xy):
     """(T, 3, 2) inward normals and (T, 3) offsets of each triangle's edges: a point p is on
     the triangle's side of edge i where normal_i · p >= offset_i."""
@@ -286,10 +366,15 @@ def _edge_planes(tri_xy):
 def _touches(normals, offsets, corner, cell, margin=1e-6):
     """(P,) whether each triangle (its `_edge_planes`) may touch its square cell
     [corner, corner + cell]² grown by `margin`: no edge of it has the whole cell outside.
-    The bounding boxes already overlap, so the axes' test is done."""
-    lo, hi = corner[:, None, :] - margin, corner[:, None, :] + cell + margin
-    reach = np.maximum(normals * lo, normals * hi).sum(-1)  # the cell's furthest corner inward
-    return np.all(reach >= offsets, axis=1)
+    The bounding boxes already overlap, so the axes' test is done. Written per edge and axis:
+    arithmetic over a last axis of 2 or 3 is numpy's slow case."""
+    lo, hi = corner - margin, corner + cell + margin
+    ok = np.ones(len(corner), bool)
+    for e in range(3):
+        nx, ny = normals[:, e, 0], normals[:, e, 1]
+        reach = np.maximum(nx * lo[:, 0], nx * hi[:, 0]) + np.maximum(ny * lo[:, 1], ny * hi[:, 1])
+        ok &= reach >= offsets[:, e]  # the cell's furthest corner inward
+    return ok
 
 
 WALL = 0.025  # m: half the thickness a free-standing vertical face is given (soles are sampled every 4 cm)

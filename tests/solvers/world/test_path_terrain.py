@@ -74,3 +74,34 @@ def test_mesh_ground_is_where_a_walker_can_stand():
     assert room.height(np.array([[1.0, 0.0]]))[0] == 0.0
     roof = MeshTerrain(np.array(floor + ceiling), bounds=bounds, headroom=1.75, level=3.0)
     assert roof.height(np.array([[1.0, 0.0]]))[0] == 2.7  # a route drawn on the roof walks it
+
+
+def test_level_cells_answer_as_testing_every_triangle():
+    """Over cells whose triangles are all level at one height (floors, treads) a query takes the
+    cell's height where a triangle holds the point, without the full test; the heights are those
+    of testing every candidate, bit for bit, at random points, grid corners and on edges, with a
+    hole, a ramp, a box and a ceiling in the mesh, and with `below`."""
+    hole = _quad(-2, 1, -1, 1, 0.0) + _quad(1.5, 3, -1, 1, 0.0)  # a 0.5 m gap at x 1..1.5
+    ramp = [[(3, -1, 0), (5, -1, 0.3), (5, 1, 0.3)], [(3, -1, 0), (5, 1, 0.3), (3, 1, 0)]]
+    box = _quad(0.2, 0.6, -0.2, 0.2, 0.15)
+    ceiling = _quad(-2, 0, -1, 1, 2.4)
+    tris = np.array(
+        stairs_triangles(start=(6.0, 0.0), width=2.0, floor=(5.0, 9.0)).tolist() + hole + ramp + box + ceiling
+    )
+    mesh = MeshTerrain(tris, headroom=1.75, level=0.0)
+    assert np.isfinite(mesh._cell_z).mean() > 0.5 and mesh._cell_full.any()  # the fast paths run
+    tested = MeshTerrain(tris, headroom=1.75, level=0.0)
+    tested._cell_z[:] = np.nan  # every cell tested candidate by candidate
+    rng = np.random.default_rng(7)
+    q = np.concatenate(
+        [
+            np.stack([rng.uniform(-2.5, 9.5, 50000), rng.uniform(-1.2, 1.2, 50000)], 1),
+            mesh.origin + mesh.cell * np.stack(np.meshgrid(np.arange(120), np.arange(25)), -1).reshape(-1, 2),
+            np.stack([np.full(200, 1.0), np.linspace(-1, 1, 200)], 1),  # the hole's rim
+            np.stack([np.linspace(-2, 9, 200), np.linspace(-1, 1, 200)], 1),  # across the diagonals
+        ]
+    )
+    below = rng.uniform(-0.1, 2.0, len(q))
+    for lim in (None, below):
+        assert np.array_equal(mesh.height(q, lim), tested.height(q, lim), equal_nan=True)
+    assert np.isnan(mesh.height(np.array([[1.25, 0.0]])))[0]  # the gap has no ground
