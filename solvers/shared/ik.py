@@ -13,7 +13,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from .skeleton import RigGeometry
-from .transforms import dot, norm, normalize
+from .transforms import dot, normalize
 
 REST_FORWARD = np.array([0.0, -1.0, 0.0])
 REST_UP = np.array([0.0, 0.0, 1.0])
@@ -99,18 +99,6 @@ def soft_reach(d, reach, start):
     return np.where(d <= knee, d, eased)
 
 
-def _cross(a, b):
-    """np.cross for (..., 3) without its per-call axis juggling (hot path)."""
-    return np.stack(
-        [
-            a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
-            a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
-            a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0],
-        ],
-        axis=-1,
-    )
-
-
 def knee_position(leg: LegRest, hip, ankle, forward, soft=1.0):
     """Knee position for hip and ankle targets, the knee pointing towards `forward` (the foot's
     heading); also the leg's hinge axis, the hip-ankle direction, the distance the leg takes and
@@ -121,19 +109,29 @@ def knee_position(leg: LegRest, hip, ankle, forward, soft=1.0):
 
 def two_bone(a, b, reach, hip, ankle, forward, soft=1.0):
     """knee_position with the thigh, shin and reach given (scalars or arrays broadcasting with
-    the targets' leading axes)."""
+    the targets' leading axes). Computed per component (x, y, z arrays): numpy broadcasts over
+    a last axis of 3 slowly, and the valley search calls this on every candidate sample."""
     a, b, reach = (np.asarray(x, float) for x in (a, b, reach))
-    v = ankle - hip
-    d = norm(v)
+    hip, ankle, forward = (np.asarray(x, float) for x in (hip, ankle, forward))
+    v = [ankle[..., i] - hip[..., i] for i in range(3)]
+    d = np.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
     d_leg = soft_reach(d, reach, np.asarray(soft, float))
     reached = d_leg >= d - 1e-9
     dc = np.clip(d_leg, np.abs(a - b) + 1e-6, reach)
-    u = v / np.maximum(d, 1e-9)[..., None]
-    w = forward - dot(forward, u)[..., None] * u  # towards forward, across hip-ankle
-    w = w / np.maximum(norm(w), 1e-12)[..., None]
+    inv = np.maximum(d, 1e-9)
+    u = [c / inv for c in v]
+    f = [forward[..., i] for i in range(3)]
+    along = f[0] * u[0] + f[1] * u[1] + f[2] * u[2]
+    w = [f[i] - along * u[i] for i in range(3)]  # towards forward, across hip-ankle
+    length = np.maximum(np.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]), 1e-12)
+    w = [c / length for c in w]
     cos_b = np.clip((a * a + dc * dc - b * b) / (2 * a * dc), -1.0, 1.0)
-    knee = hip + a[..., None] * (cos_b[..., None] * u + np.sqrt(1 - cos_b**2)[..., None] * w)
-    return knee, _cross(u, w), u, dc, reached
+    sin_b = np.sqrt(1 - cos_b**2)
+    knee = np.stack([hip[..., i] + a * (cos_b * u[i] + sin_b * w[i]) for i in range(3)], axis=-1)
+    hinge = np.stack(
+        [u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]], axis=-1
+    )
+    return knee, hinge, np.stack(u, axis=-1), dc, reached
 
 
 def solve_leg(leg: LegRest, hip, ankle, forward, soft=1.0):
@@ -171,16 +169,29 @@ def body_axes(rotation):
 
 
 def leg_angles_axes(leg, hip, knee, ankle, pelvis_fwd, pelvis_up, foot_fwd, foot_up):
-    """leg_angles with the pelvis' and the foot's forward and up axes given (hot path); `leg`
-    needs only knee_rest and ankle_rest (scalars or arrays)."""
-    thigh = knee - hip
-    thigh = thigh / norm(thigh)[..., None]
-    shank = ankle - knee
-    shank = shank / norm(shank)[..., None]
-    hip_flex = np.arctan2(dot(thigh, pelvis_fwd), -dot(thigh, pelvis_up))
-    knee_flex = np.arccos(np.clip(dot(thigh, shank), -1.0, 1.0)) - leg.knee_rest
-    ankle_dorsi = np.arctan2(-dot(shank, foot_fwd), -dot(shank, foot_up)) - leg.ankle_rest
+    """leg_angles with the pelvis' and the foot's forward and up axes given (hot path: per
+    component, as two_bone); `leg` needs only knee_rest and ankle_rest (scalars or arrays)."""
+    hip, knee, ankle = (np.asarray(x, float) for x in (hip, knee, ankle))
+    thigh = _unit([knee[..., i] - hip[..., i] for i in range(3)])
+    shank = _unit([ankle[..., i] - knee[..., i] for i in range(3)])
+    hip_flex = np.arctan2(_dot(thigh, pelvis_fwd), -_dot(thigh, pelvis_up))
+    knee_flex = np.arccos(np.clip(_dot(thigh, shank), -1.0, 1.0)) - leg.knee_rest
+    ankle_dorsi = np.arctan2(-_dot(shank, foot_fwd), -_dot(shank, foot_up)) - leg.ankle_rest
     return hip_flex, knee_flex, ankle_dorsi
+
+
+def _unit(v):
+    """Components [x, y, z] divided by their length."""
+    length = np.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    return [c / length for c in v]
+
+
+def _dot(u, other):
+    """Dot product of components [x, y, z] with components, or with vectors (..., 3)."""
+    if not isinstance(other, list):
+        other = np.asarray(other, float)
+        other = [other[..., i] for i in range(3)]
+    return u[0] * other[0] + u[1] * other[1] + u[2] * other[2]
 
 
 def knee_hip_distance(leg: LegRest, knee_flexion):
