@@ -211,18 +211,21 @@ def nearest_rotation(m):
     gimbal lock amplify into millimetres. Newton's polar iteration X <- (X + X⁻ᵀ) / 2, with
     X⁻ᵀ from cross products, converges in two or three steps from so near and costs a few
     elementwise products per matrix; matrices it does not settle (far from a rotation, or a
-    reflection) take the SVD."""
-    x = np.array(m, float)
+    reflection) take the SVD. Iterated on the nine entries as rows (9, N): contiguous arrays
+    instead of strided entries of (N, 3, 3)."""
+    m = np.asarray(m, float)
+    x = np.ascontiguousarray(m.reshape(-1, 9).T)
     for _ in range(6):
         det, cof = _cofactors(x)
-        nxt = 0.5 * (x + cof / np.where(det > 0, det, 1.0)[..., None, None])
-        moved = np.abs(nxt - x).max(axis=(-1, -2))
+        nxt = 0.5 * (x + cof / np.where(det > 0, det, 1.0))
+        moved = np.abs(nxt - x).max(axis=0, initial=0.0)
         x = nxt
         if moved.max(initial=0.0) < 1e-15:
             break
-    bad = ~((moved < 1e-15) & (det > 0))
+    x = x.T.reshape(m.shape)
+    bad = ~((moved < 1e-15) & (det > 0)).reshape(m.shape[:-2])
     if bad.any():
-        u, _, vt = np.linalg.svd(np.asarray(m, float)[bad])
+        u, _, vt = np.linalg.svd(m[bad])
         d = np.sign(np.linalg.det(u @ vt))
         u[..., :, -1] *= d[..., None]
         x[bad] = u @ vt
@@ -230,16 +233,15 @@ def nearest_rotation(m):
 
 
 def _cofactors(x):
-    """(det, cofactor matrix) of (..., 3, 3) matrices, written out: the cofactor's rows are
-    cross products of the other two rows, so x⁻ᵀ = cofactor / det."""
-    a, b, c = x[..., 0, 0], x[..., 0, 1], x[..., 0, 2]
-    d, e, f = x[..., 1, 0], x[..., 1, 1], x[..., 1, 2]
-    g, h, i = x[..., 2, 0], x[..., 2, 1], x[..., 2, 2]
+    """(det, cofactor matrix) of 3x3 matrices given as their nine entries, row by row, in
+    rows (9, N), written out: the cofactor's rows are cross products of the other two rows,
+    so x⁻ᵀ = cofactor / det."""
+    a, b, c, d, e, f, g, h, i = x
     cof = np.empty_like(x)
-    cof[..., 0, 0], cof[..., 0, 1], cof[..., 0, 2] = e * i - f * h, f * g - d * i, d * h - e * g
-    cof[..., 1, 0], cof[..., 1, 1], cof[..., 1, 2] = c * h - b * i, a * i - c * g, b * g - a * h
-    cof[..., 2, 0], cof[..., 2, 1], cof[..., 2, 2] = b * f - c * e, c * d - a * f, a * e - b * d
-    return a * cof[..., 0, 0] + b * cof[..., 0, 1] + c * cof[..., 0, 2], cof
+    cof[0], cof[1], cof[2] = e * i - f * h, f * g - d * i, d * h - e * g
+    cof[3], cof[4], cof[5] = c * h - b * i, a * i - c * g, b * g - a * h
+    cof[6], cof[7], cof[8] = b * f - c * e, c * d - a * f, a * e - b * d
+    return a * cof[0] + b * cof[1] + c * cof[2], cof
 
 
 def rotation_angle(m):
