@@ -128,6 +128,16 @@ def apply(transform, points):
     return np.einsum("...ij,...j->...i", transform[..., :3, :3], points) + transform[..., :3, 3]
 
 
+def sandwich(left, stack, right):
+    """left @ stack @ right for one pair of (k, k) matrices and a stack (..., k, k), as two
+    large matrix products (numpy multiplies a stack of small matrices one at a time)."""
+    k = stack.shape[-1]
+    stack = np.asarray(stack, float)
+    out = (stack.reshape(-1, k) @ right).reshape(stack.shape)  # every row times right
+    cols = np.swapaxes(out, -1, -2).reshape(-1, k) @ np.asarray(left).T  # every column: left @ it
+    return np.swapaxes(cols.reshape(stack.shape), -1, -2)
+
+
 def relative_rigid(parent, child):
     """parent⁻¹ · child for rigid transforms, the translations subtracted before rotating: far
     from the origin this keeps the relative offset exact (a general inverse, or a transposed

@@ -28,6 +28,7 @@ from ...solvers.shared.transforms import (
     nearest_rotation,
     quaternion_from_matrix,
     relative_rigid,
+    sandwich,
 )
 from . import compat, ownership, rigify, travel
 
@@ -45,7 +46,7 @@ def segment_deformations(armature, motion: Motion, frame) -> np.ndarray:
     G = np.eye(4)
     G[:3, :3] = frame.scale * frame.to_canonical
     obj_inv = np.linalg.inv(np.array(armature.matrix_world))
-    return obj_inv @ motion.transforms @ G
+    return sandwich(obj_inv, motion.transforms, G)
 
 
 def pose_bases(armature, deform: np.ndarray, sources: dict):
