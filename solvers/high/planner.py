@@ -242,16 +242,15 @@ class _Steps:
         if i1 < i0:
             return None
         j = np.arange(i0, i1 + 1)
-        ok = self._reachable(d, j, s_prev, s_same, z_prev, z_same, i1)
-        # in order of preference: wholly on one plane with room behind the heel to land, wholly
-        # on one plane, overhanging a nosing with room, overhanging
-        for kind, room in (("ok", True), ("ok", False), ("overhang", True), ("overhang", False)):
-            choice = ok & d[kind][j] & (d["room"][j] if room else True)
-            if choice.any():
-                break
-        ok = choice
-        if not ok.any():
+        # the most preferred kind of footprint among the reachable samples (survey: wholly on
+        # one plane with room behind the heel to land, on one plane, overhanging with room, ...)
+        kind = np.where(
+            self._reachable(d, j, s_prev, s_same, z_prev, z_same, i1), d["preference"][i0 : i1 + 1], 4
+        )
+        first = kind.min()
+        if first == 4:
             return None
+        ok = kind == first
         cand = j[ok]
         best = cand[np.argmin(np.abs(sv.s[cand] - target))]
         # inside a run of acceptable samples the exact target is acceptable too
@@ -264,17 +263,17 @@ class _Steps:
         """Which survey samples j a foot can step to: within the rise limit of the other foot,
         one riser at a time, nothing too high in the swing foot's lane."""
         sv, max_rise = self.sv, self.max_rise
-        ok = np.abs(d["z"][j] - z_prev) <= max_rise
+        z = d["z"][j[0] : i1 + 1]  # j runs on to i1
+        ok = np.abs(z - z_prev) <= max_rise
         # one riser at a time, counted between the balls of the feet (the ball always rests on
         # the foot's support, even where a long foot overhangs a nosing)
-        ip, jb = sv.index(s_prev + sv.foot.ball), sv.index(sv.s[j] + sv.foot.ball)
+        ip, jb = sv.index(s_prev + sv.foot.ball), sv.at_ball[j[0] : i1 + 1]
         ok &= (sv.up[jb] - sv.up[ip] <= 1) & (sv.down[jb] - sv.down[ip] <= 1)
         # nothing in the swing foot's lane higher than it can step over
         isame = sv.index(s_same)
-        lane = d["lane_max"]
-        lane_run = np.maximum.accumulate(np.nan_to_num(lane[isame : i1 + 1], nan=-np.inf))
+        lane_run = np.maximum.accumulate(d["lane_low"][isame : i1 + 1])
         peak = lane_run[j - isame]
-        ok &= peak - np.maximum(z_same, d["z"][j]) <= max_rise
+        ok &= peak - np.maximum(z_same, z) <= max_rise
         return ok
 
 

@@ -69,6 +69,7 @@ class Survey:
         v = np.array([-0.9, 0.0, 0.9]) * foot.half_width
         self._behind = np.stack(np.meshgrid(u, v, indexing="ij"), -1).reshape(-1, 2)
         self.sides = {side: self._survey(side, lateral, toe_out) for side in (LEFT, RIGHT)}
+        self.at_ball = self.index(self.s + foot.ball)  # the sample under the ball of a foot at each
         centre = terrain.height(path.point(self.s))
         self.centre = centre
         dz = np.diff(np.nan_to_num(centre, nan=-10.0))
@@ -160,6 +161,14 @@ class Survey:
         ]
         # NaN only where no lane has ground
         fit["lane_max"] = np.fmax.reduce(np.stack([self.terrain.height(p) for p in lanes]), axis=0)
+        fit["lane_low"] = np.nan_to_num(fit["lane_max"], nan=-np.inf)  # no ground: nothing to clear
+        # the planner's order of preference: 0 on one plane with room behind the heel to land,
+        # 1 on one plane, 2 overhanging a nosing with room, 3 overhanging, 4 not acceptable
+        fit["preference"] = np.select(
+            [fit["ok"] & fit["room"], fit["ok"], fit["overhang"] & fit["room"], fit["overhang"]],
+            [0, 1, 2, 3],
+            4,
+        )
         return fit
 
     def index(self, s):
