@@ -57,7 +57,17 @@ def body_rotation(yaw, pitch=0.0, roll=0.0):
     yaw, pitch, roll = np.broadcast_arrays(
         np.asarray(yaw, float), np.asarray(pitch, float), np.asarray(roll, float)
     )
-    return rot_z(yaw) @ rot_y(-pitch) @ rot_x(roll) @ REST_TO_TRAVEL
+    cz, sz = np.cos(yaw), np.sin(yaw)
+    cy, sy = np.cos(-pitch), np.sin(-pitch)
+    cx, sx = np.cos(roll), np.sin(roll)
+    # rot_z(yaw) @ rot_y(-pitch) @ rot_x(roll) written out (stacks of 3x3 products are slow),
+    # its columns then taken as REST_TO_TRAVEL takes them: rest x <- left, rest y <- -forward
+    m = np.empty(yaw.shape + (3, 3))
+    a, b = cz * sy, sz * sy
+    m[..., 0, 1], m[..., 1, 1], m[..., 2, 1] = -(cz * cy), -(sz * cy), sy
+    m[..., 0, 0], m[..., 1, 0], m[..., 2, 0] = a * sx - sz * cx, b * sx + cz * cx, cy * sx
+    m[..., 0, 2], m[..., 1, 2], m[..., 2, 2] = a * cx + sz * sx, b * cx - cz * sx, cy * cx
+    return m
 
 
 def surface_angles(normal, yaw):
