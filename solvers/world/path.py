@@ -76,11 +76,17 @@ class Path:
     def _blend(self, columns, s):
         """`_lookup` of (N,) or (k, N) columns, giving (...) or (k, ...): each component on its
         own, so no arithmetic broadcasts over a short last axis (slow in numpy)."""
-        s = np.clip(np.asarray(s, float), 0.0, self.length)
-        f = s / self.spacing
-        i = np.minimum(f.astype(int), len(self.s) - 2)
-        w = f - i
-        return columns.take(i, axis=-1) * (1 - w) + columns.take(i + 1, axis=-1) * w
+        f = np.clip(np.asarray(s, float), 0.0, self.length)
+        f /= self.spacing  # in place from here on: the valley search's batches are megabytes
+        i = f.astype(int)
+        np.minimum(i, len(self.s) - 2, out=i)
+        w = f
+        w -= i
+        lo, hi = columns.take(i, axis=-1), columns.take(i + 1, axis=-1)
+        lo *= 1 - w
+        hi *= w
+        lo += hi
+        return lo
 
     def _columns(self, table):
         """The (k, N) transposed copy of a (N, k) table, made once."""
