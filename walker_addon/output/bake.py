@@ -28,6 +28,7 @@ from ...solvers.shared.transforms import (
     nearest_rotation,
     quaternion_from_matrix,
     relative_rigid,
+    sandwich,
 )
 from . import compat, ownership, rigify, travel
 
@@ -45,7 +46,7 @@ def segment_deformations(armature, motion: Motion, frame) -> np.ndarray:
     G = np.eye(4)
     G[:3, :3] = frame.scale * frame.to_canonical
     obj_inv = np.linalg.inv(np.array(armature.matrix_world))
-    return obj_inv @ motion.transforms @ G
+    return sandwich(obj_inv, motion.transforms, G)
 
 
 def pose_bases(armature, deform: np.ndarray, sources: dict):
@@ -143,7 +144,7 @@ def bake_motion(
         _bake_rigify(armature, motion, mapping, frame, frames, channels, overwrite, keying)
     else:
         _bake_bones(armature, motion, mapping, frame, frames, channels, overwrite, keying)
-    ownership.mark(action)
+    ownership.mark(action, channels.written)
     return action
 
 
@@ -313,6 +314,8 @@ def write_keys(channels, data_path, values, frames, group):
         fc.keyframe_points.add(n)
         co = np.empty(2 * n, np.float32)
         co[0::2], co[1::2] = frames, values[:, index]
+        mode = np.full(n, _LINEAR, np.int32)
         fc.keyframe_points.foreach_set("co", co)
-        fc.keyframe_points.foreach_set("interpolation", np.full(n, _LINEAR, np.int32))
+        fc.keyframe_points.foreach_set("interpolation", mode)
         fc.update()
+        channels.written[(data_path, index)] = (co, mode)
