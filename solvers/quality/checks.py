@@ -2,8 +2,18 @@
 where and why, never baked silently (DESIGN.md "Quality, measured").
 
 * no sole point (heel, ball, toe tip, mid-sole) below the terrain by more than 2 mm;
+* no sole sliding while it touches: DESIGN.md's slip (`metrics.contact_slips`: while any of a
+  foot's heel, ball and toe tip is within 2 mm of the ground, the least horizontal motion among
+  the touching points, summed over the contact) at most 1 mm;
 * no body point (a joint or a sole point) moving more than half a metre in one frame
   (a kick, a lunge, a snap);
+* the joints hold together: no joint comes apart by more than 1 mm (a leg stretched past its
+  reach, a foot left behind by its shin);
+* the legs do not bend as no leg can: hip flexion, knee flexion (signed: a knee bending
+  backwards is negative) and ankle dorsiflexion within `JOINT_RANGE`. These are limits of a
+  broken joint (a knee backwards, a thigh thrown up to the chest, a foot folded onto the shin),
+  not of a person's comfortable range: sound walks of the engine reach hip -73..99°, knee
+  -12..139° and ankle -93..88° (swing feet on stairs);
 * the feet do not pass through each other: each foot is a chain of flattened ellipsoids along
   its sole (narrow at the heel and toe tip, widest at the ball, as wide as the rig's foot, as
   thick as a foot: a quarter of its width either side of their centre), lying on it.
@@ -20,12 +30,18 @@ import numpy as np
 
 from ..errors import UnwalkableError
 from ..motion import Motion
-from ..shared.skeleton import SEGMENT_INDEX, SIDES
-from ..shared.transforms import apply
-from .metrics import sole_tracks
+from ..shared.ik import LegRest
+from ..shared.skeleton import PARENT, SEGMENT_INDEX, SEGMENTS, SIDES
+from ..shared.transforms import apply, normalize
+from .metrics import contact_slips, joint_angles, sole_tracks
 
 SINK = 0.002  # m a sole point may be below the terrain
+SLIP = 0.001  # m a touching foot may slide over one contact
+TOUCH = 0.002  # m: a sole point within this of the ground touches it (metrics.slip's default)
 JUMP = 0.5  # m a body point may move between two frames
+REACH = 0.001  # m a joint may come apart (a leg stretched past its reach)
+# degrees: (least, most) hip flexion, knee flexion beyond the rest bend, ankle dorsiflexion
+JOINT_RANGE = {"hip": (-90.0, 135.0), "knee": (-15.0, 160.0), "ankle": (-100.0, 100.0)}
 OVERLAP = 0.002  # m two feet may overlap (the ellipsoids' tolerance)
 FLAT = 0.25  # the ellipsoids' vertical half-axis, as a share of the foot's width
 # the foot's spheres: (segment, fraction from the heel to the toe tip, half-width share)
@@ -58,10 +74,31 @@ def sinking(motion: Motion, terrain, limit: float = SINK) -> Violation | None:
             depth = np.where(np.isfinite(ground), ground - p[:, 2], 0.0)
             f = int(np.argmax(depth))
             if depth[f] > limit and (worst is None or depth[f] > worst[0]):
-                foot = "left" if side == "L" else "right"
-                what = f"sink the {foot} {name} {depth[f] * 1000:.0f} mm into the ground"
+                what = f"sink the {_side_word(side)} {name} {depth[f] * 1000:.0f} mm into the ground"
                 worst = (depth[f], Violation(what, f, tuple(p[f])))
     return None if worst is None else worst[1]
+
+
+def sliding(motion: Motion, terrain, limit: float | None = None) -> Violation | None:
+    """The contact that slides the most (DESIGN.md's slip, `metrics.contact_slips`), if over
+    `limit` (default SLIP): located at the frame by which it has slid more than `limit`, at that
+    foot's ball."""
+    limit = SLIP if limit is None else limit
+    tracks = sole_tracks(motion.transforms, motion.rig)
+    pts = np.stack([np.stack([tracks[s][n] for n in ("heel", "ball", "toe")], axis=1) for s in SIDES], axis=1)
+    ground = terrain.height(pts[..., :2])
+    worst = [float(c.max(initial=0.0)) for c in contact_slips(pts, ground, TOUCH)]
+    side = int(np.argmax(worst))
+    if worst[side] <= limit:
+        return None
+    # the slip of the contacts so far only grows with the frames: bisect for where it passes `limit`
+    lo, hi = 0, len(pts) - 1  # the walk up to frame lo is within it, up to frame hi it is not
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        so_far = contact_slips(pts[: mid + 1, side : side + 1], ground[: mid + 1, side : side + 1], TOUCH)[0]
+        lo, hi = (mid, hi) if so_far.max(initial=0.0) <= limit else (lo, mid)
+    what = f"slide the {_side_word(SIDES[side])} foot {worst[side] * 1000:.1f} mm while it touches the ground"
+    return Violation(what, hi, tuple(tracks[SIDES[side]]["ball"][hi]))
 
 
 def jumping(motion: Motion, limit: float = JUMP) -> Violation | None:
@@ -79,6 +116,55 @@ def jumping(motion: Motion, limit: float = JUMP) -> Violation | None:
         return None
     what = f"move a foot or joint {step[f, i]:.2f} m in one frame"
     return Violation(what, int(f + 1), tuple(pts[f + 1, i]))
+
+
+def stretching(motion: Motion, tolerance: float = REACH) -> Violation | None:
+    """The widest a joint comes apart, if wider than `tolerance`: a joint's pivot (the child's
+    rest head) carried by the parent's and by the child's transform must meet."""
+    T, rig = motion.transforms, motion.rig
+    worst = None
+    for i, name in enumerate(SEGMENTS):
+        if PARENT[name] is None:
+            continue
+        by_child = apply(T[:, i], rig.heads[i])
+        gap = np.linalg.norm(by_child - apply(T[:, SEGMENT_INDEX[PARENT[name]]], rig.heads[i]), axis=1)
+        f = int(np.argmax(gap))
+        if gap[f] > tolerance and (worst is None or gap[f] > worst[0]):
+            base, _, side = name.partition(".")
+            part = f"{_side_word(side)} leg" if base in ("thigh", "shin", "foot", "toe") else name
+            what = f"stretch the {part} {gap[f] * 1000:.0f} mm past its reach (at its {name} joint)"
+            worst = (gap[f], Violation(what, f, tuple(by_child[f])))
+    return None if worst is None else worst[1]
+
+
+def bending(motion: Motion, limits: dict | None = None) -> Violation | None:
+    """The first leg joint bent out of `limits` (default JOINT_RANGE), the farthest out."""
+    T, rig = motion.transforms, motion.rig
+    limits = JOINT_RANGE if limits is None else limits
+    angles = joint_angles(T, rig)
+    worst = None
+    for side in SIDES:
+        leg = LegRest.of(rig, side)
+        thigh, shin = T[:, SEGMENT_INDEX[f"thigh.{side}"]], T[:, SEGMENT_INDEX[f"shin.{side}"]]
+        hip, knee, ankle = apply(thigh, leg.hip), apply(shin, leg.knee), apply(shin, leg.ankle)
+        bend = np.cross(normalize(knee - hip), normalize(ankle - knee))
+        backwards = np.einsum("fi,fi->f", bend, thigh[:, :3, 0]) < 0  # about the thigh's lateral axis
+        unsigned = angles[side]["knee"] + np.degrees(leg.knee_rest)
+        knee_signed = np.where(backwards, -unsigned, unsigned) - np.degrees(leg.knee_rest)
+        at = {"hip": hip, "knee": knee, "ankle": ankle}
+        measured = {"hip": angles[side]["hip"], "knee": knee_signed, "ankle": angles[side]["ankle"]}
+        for joint, value in measured.items():
+            lo, hi = limits[joint]
+            out = np.maximum(lo - value, value - hi)
+            f = int(np.argmax(out))
+            if out[f] > 0 and (worst is None or out[f] > worst[0]):
+                what = f"bend the {_side_word(side)} {joint} to {value[f]:.0f}° (limit {lo:g}° to {hi:g}°)"
+                worst = (out[f], Violation(what, f, tuple(at[joint][f])))
+    return None if worst is None else worst[1]
+
+
+def _side_word(side: str) -> str:
+    return "left" if side == "L" else "right"
 
 
 def foot_spheres(motion: Motion, side: str) -> tuple[np.ndarray, np.ndarray]:
@@ -113,8 +199,16 @@ def crossing(motion: Motion, tolerance: float = OVERLAP) -> Violation | None:
 
 
 def violations(motion: Motion, terrain) -> list[Violation]:
-    """Every check's worst violation, in the order sinking, jumping, crossing."""
-    found = (sinking(motion, terrain), jumping(motion), crossing(motion))
+    """Every check's worst violation, in the order sinking, sliding, jumping, stretching, bending,
+    crossing."""
+    found = (
+        sinking(motion, terrain),
+        sliding(motion, terrain),
+        jumping(motion),
+        stretching(motion),
+        bending(motion),
+        crossing(motion),
+    )
     return [v for v in found if v is not None]
 
 

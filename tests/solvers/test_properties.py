@@ -1,11 +1,14 @@
 """Property-based (hypothesis): over random routes (straight or turning), terrains (flat, a box,
 a ramp, stairs up or down), speeds 0.3-2.5 m/s and random style and step sliders, every case is
 either a walk that passes the pre-bake self-check (no sole point more than 2 mm below the
-terrain, no one-frame jump over half a metre, no feet through each other) with its planted heels
+terrain, no sole sliding over 1 mm, no one-frame jump over half a metre, no joint apart or bent
+out of range, no feet through each other) with its planted heels
 and balls still (drift ≤ 1 mm) and no sole sliding while it touches (DESIGN.md's slip ≤ 1 mm,
 `metrics.slip`), or one clear error — a located one where the terrain is to blame.
 Deterministic (derandomized), so CI sees the same cases every run; failing examples found along
 the way stay as @example regressions."""
+
+import re
 
 import numpy as np
 import pytest
@@ -82,6 +85,18 @@ cases = st.fixed_dictionaries(
 @given(cases)
 @example({"length": 6.0, "turn": 0.0, "terrain": "box", "size": 0.4, "speed": 2.2, "sliders": {}})
 @example({"length": 6.0, "turn": 90.0, "terrain": "flat", "size": 0.0, "speed": 1.33, "sliders": {}})
+# found by a wider run: a swing foot skimming the floor (Clearance 3 mm, Swing Knee 20°) slid 30 mm
+# over its first step and baked; the self-check now refuses it for its slip
+@example(
+    {
+        "length": 8.0,
+        "turn": -60.0,
+        "terrain": "stairs_up",
+        "size": 0.66,
+        "speed": 0.93,
+        "sliders": {"swing_knee": 20.0, "knee_stance": 9.8, "pelvic_rotation": 13.9, "clearance": 0.003},
+    }
+)
 def test_every_walk_is_sound_or_a_clear_error(rig, case):
     path, ground = route(case["length"], case["turn"]), terrain(case["terrain"], case["size"])
     try:
@@ -101,16 +116,25 @@ def test_every_walk_is_sound_or_a_clear_error(rig, case):
     assert worst <= 0.001, f"a sole slid {worst * 1000:.2f} mm while it touched"  # DESIGN.md's slip
 
 
-@pytest.mark.xfail(strict=True, reason="known: the swing lets the held ball go (swing.PIN_NEAR)")
-def test_known_slip_lifting_off_before_stairs():
-    """Found by the suite above with other seeds, not fixed yet: the stylised rig at 2.44 m/s
-    lifting off just before stairs up (rise 0.12 m) slides its ball and toe tip 2.6 mm. Its free
-    swing pose moves the ball 15 mm back in the first frame after lift-off, past PIN_NEAR (1 cm),
-    so the ball is only partly held; holding it to 2 cm breaks stairs down. The self-check does
-    not measure slip, so this walk would bake."""
+def test_lifting_off_before_stairs_slides_at_most_1_mm_or_is_refused_for_it():
+    """Found by the suite above with other seeds: the stylised rig at 2.44 m/s lifting off just
+    before stairs up (rise 0.12 m) slid its ball and toe tip 2.6 mm (its free swing pose moves the
+    ball 15 mm back in the first frame after lift-off, past swing.PIN_NEAR) and baked silently.
+    Now the walk either slides at most 1 mm or is refused naming the sliding foot, the frame and
+    the millimetres (checks.sliding)."""
     rig = RIGS["stylised"]()
     path, ground = route(5.0, 0.0), terrain("stairs_up", 0.0)
     motion = Engine().synthesize(WalkRequest(path, ground, rig, WalkSettings(speed=2.4375)))
-    checks.check_walk(motion, ground)
     worst = max(float(c.max(initial=0.0)) for c in slip(motion.transforms, rig, ground).values())
-    assert worst <= 0.001, f"a sole slid {worst * 1000:.2f} mm while it touched"
+    try:
+        checks.check_walk(motion, ground, first_frame=1)
+    except UnwalkableError as err:
+        said = re.fullmatch(
+            r"the walk would slide the (left|right) foot ([\d.]+) mm while it touches the ground at "
+            r"\(2\.[0-6]\d, -?0\.\d\d, 0\.\d\d\), frame \d+ \([\d.]+ s in\): not baked; try a lower speed.*",
+            str(err),
+        )
+        assert said, err  # refused for its slip, before the stairs (their first riser is at 2.5 m)
+        assert worst > 0.001 and float(said[2]) == pytest.approx(worst * 1000, abs=0.05)
+        return
+    assert worst <= 0.001, f"a sole slid {worst * 1000:.2f} mm while it touched and was not refused"
