@@ -1,14 +1,25 @@
 """Every walk checks itself before it is baked: a walk too fast for its obstacle (2.2 m/s over a
 15 cm box: a toe through the box's edge, or a swing foot kicked half a metre in one frame as it
 lands past it) is refused with where and when, and nothing is baked; the same walk at a walking
-pace bakes."""
+pace bakes. A walk that slides a foot past the slip limit (checks.SLIP, 1 mm; here the limit is
+set below what this walk measurably slides) is refused in the status line naming the foot, the
+millimetres, the frame and the time, and nothing is baked."""
 
 import re
 
+import blender_setup
 import bpy
 import numpy as np
 import pytest
 import scenes
+
+checks = blender_setup.walker_module("solvers.quality.checks")
+pipeline = blender_setup.walker_module("walker_addon.pipeline")
+metrics = blender_setup.walker_module("solvers.quality.metrics")
+SLID = (
+    r"the walk would slide the (left|right) foot [\d.]+ mm while it touches the ground at "
+    r"\((-?[\d.]+), (-?[\d.]+), -?[\d.]+\), frame (\d+) \(([\d.]+) s in\): not baked; try a lower speed"
+)
 
 
 @pytest.fixture
@@ -46,3 +57,31 @@ def test_a_walk_past_blenders_last_frame_is_refused_before_anything_is_written(o
         bpy.ops.walker.generate()
     assert over_box.animation_data is None or over_box.animation_data.action is None
     assert len(bpy.data.actions) == 0
+
+
+def test_a_walk_sliding_past_the_slip_limit_is_refused_in_the_ui_and_nothing_baked(bpy_empty, monkeypatch):
+    scenes.floor()
+    arm = scenes.walker_human(1.75)
+    arm.walker.path = scenes.route([(0, 0, 0), (3, 0.5, 0), (6, 0, 0)])
+    arm.walker.frame_start = 10
+    inputs = pipeline.gather(bpy.context.scene, arm)
+    motion = inputs.cache.engine.synthesize(inputs.request)
+    slid = max(
+        float(c.max(initial=0.0))
+        for c in metrics.slip(motion.transforms, motion.rig, inputs.request.terrain).values()
+    )
+    assert 0.0 < slid <= checks.SLIP  # this walk is sound: it slides, but within 1 mm
+    monkeypatch.setattr(checks, "SLIP", 0.5 * slid)
+    with pytest.raises(RuntimeError, match=SLID):
+        bpy.ops.walker.generate()
+    status = arm.walker.status
+    assert arm.walker.status_error
+    said = re.fullmatch(SLID + r".*", status)
+    assert said, status
+    frame, seconds = int(said[4]), float(said[5])
+    assert 10 < frame < 10 + motion.frames and seconds == pytest.approx((frame - 10) / 24, abs=0.01)
+    assert -0.5 < float(said[2]) < 6.5 and abs(float(said[3])) < 0.8  # on the route
+    assert arm.animation_data is None or arm.animation_data.action is None
+    assert len(bpy.data.actions) == 0
+    monkeypatch.undo()  # the real limit: the same walk bakes
+    assert bpy.ops.walker.generate() == {"FINISHED"}, arm.walker.status

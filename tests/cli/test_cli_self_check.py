@@ -1,0 +1,91 @@
+"""`walker bake` checks every walk before it is baked, as Generate does
+(tests/blender/test_self_check.py): a walk too fast for its obstacle (2.2 m/s over a 15 cm box)
+and a walk sliding a foot past the slip limit (here set below what the walk measurably slides)
+each exit 1 with one located line naming the armature, and write nothing; the input is left
+byte for byte."""
+
+import re
+import sys
+from pathlib import Path
+
+import blender_setup
+import bpy
+from cli_checks import error_line, sha256
+
+BLENDER_TESTS = str(Path(__file__).parents[1] / "blender")
+if BLENDER_TESTS not in sys.path:
+    sys.path.append(BLENDER_TESTS)
+import scenes  # noqa: E402
+
+cli = blender_setup.walker_module("walker_addon.cli")
+checks = blender_setup.walker_module("solvers.quality.checks")
+metrics = blender_setup.walker_module("solvers.quality.metrics")
+pipeline = blender_setup.walker_module("walker_addon.pipeline")
+WHERE = r"at \((-?[\d.]+), (-?[\d.]+), -?[\d.]+\), frame \d+ \([\d.]+ s in\): not baked; try a lower speed"
+
+
+def _saved(tmp_path, speed, box=True):
+    """walk.blend: a floor (and a 15 cm box across the route), Walker Human "A" on a 6 m route."""
+    blender_setup.reset_scene()
+    scenes.floor()
+    if box:
+        scenes.box(3.0, 0.25, 1.2, 0.15)
+    rig = scenes.walker_human()
+    rig.name = "A"
+    rig.walker.path = scenes.route([(0, 0, 0), (3, 0, 0), (6, 0, 0)])
+    rig.walker.speed = speed
+    source = tmp_path / "walk.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(source), copy=True)
+    return source
+
+
+def test_a_walk_through_an_obstacle_edge_exits_1_with_where_and_writes_nothing(run_walker, tmp_path):
+    source = _saved(tmp_path, 2.2)
+    blender_setup.reset_scene()
+    before = sha256(source)
+    refused = run_walker("bake", source.name, "--output", "out.blend", cwd=tmp_path)
+    assert refused.returncode == 1
+    line = error_line(refused)
+    said = re.fullmatch(
+        r"walker: A: the walk would (sink the (left|right) \w+ \d+ mm into the ground|move a foot or "
+        r"joint [\d.]+ m in one frame) " + WHERE + r".*",
+        line,
+    )
+    assert said, line
+    assert 2.8 < float(said[3]) < 4.0 and abs(float(said[4])) < 0.15  # at the box or just past it
+    assert sha256(source) == before and not (tmp_path / "out.blend").exists()
+
+
+def test_a_walk_sliding_past_the_slip_limit_exits_1_and_writes_nothing(tmp_path, capsys, monkeypatch):
+    source = _saved(tmp_path, 1.33, box=False)
+    try:
+        rig = bpy.data.objects["A"]
+        inputs = pipeline.gather(bpy.context.scene, rig)
+        motion = inputs.cache.engine.synthesize(inputs.request)
+        slips = metrics.slip(motion.transforms, motion.rig, inputs.request.terrain)
+        slid = max(float(c.max(initial=0.0)) for c in slips.values())
+    finally:
+        blender_setup.reset_scene()
+    assert 0.0 < slid <= checks.SLIP  # a sound walk: it slides, within 1 mm
+    before = sha256(source)
+    monkeypatch.setattr(checks, "SLIP", 0.5 * slid)
+    out = tmp_path / "out.blend"
+    try:
+        assert cli.main(["bake", str(source), "--output", str(out)]) == 1
+    finally:
+        blender_setup.reset_scene()
+    err = capsys.readouterr().err.strip()
+    said = re.fullmatch(
+        r"walker: A: the walk would slide the (left|right) foot [\d.]+ mm while it touches the ground "
+        + WHERE
+        + r".*",
+        err,
+    )
+    assert said and "\n" not in err, err
+    assert sha256(source) == before and not out.exists()
+    monkeypatch.undo()  # at the real limit the same file bakes
+    try:
+        assert cli.main(["bake", str(source), "--output", str(out)]) == 0
+    finally:
+        blender_setup.reset_scene()
+    assert out.exists()
