@@ -2,8 +2,9 @@
 random routes over a floor with a box, random speeds and sliders, generated with the operator.
 Each case either bakes a walk that, read back from the posed armature at every frame, has no sole
 point more than 2 mm below the terrain, no sole sliding more than 1 mm while it touches
-(DESIGN.md's slip), no body point moving over half a metre in one frame and no feet through each
-other, or is refused with one located line and nothing baked."""
+(DESIGN.md's slip), no body point moving over half a metre in one frame, no joint apart or bent
+past a leg's limits and no feet through each other, or is refused with one located line and
+nothing baked."""
 
 import dataclasses
 import math
@@ -63,3 +64,4 @@ def test_generate_bakes_a_sound_walk_or_refuses_with_where(bpy_empty, case):
     worst = max(float(c.max(initial=0.0)) for c in M.slip(baked.transforms, rig, ground).values())
     assert worst <= 0.001, f"a sole slid {worst * 1000:.2f} mm while it touched"
     assert checks.jumping(baked) is None and checks.crossing(baked) is None
+    assert checks.stretching(baked) is None and checks.bending(baked) is None
