@@ -2,6 +2,7 @@
 them (heights checked by ray casts into the scene, not through the engine's own sampler)."""
 
 import math
+import re
 
 import blender_setup
 import bpy
@@ -90,3 +91,21 @@ def test_ramp_footprints_follow_the_surface(bpy_empty):
         assert abs(plan.position[k, 2] - ray_height(*plan.position[k, :2])) < 0.002
     tilt = np.degrees(np.arccos(plan.normal[on, 2]))
     assert np.allclose(tilt, 10.0, atol=0.5)
+
+
+def test_a_slope_too_steep_to_climb_is_refused_as_a_slope_where_it_starts(bpy_empty):
+    """A 40° ramp was reported as "a rise of 0.42 m is too high to climb (limit 0.42 m)"."""
+    scenes.floor()
+    scenes.ramp(40.0, 2.0, 2.0)
+    arm = scenes.walker_human(1.75)
+    arm.walker.path = scenes.route([(0, 0, 0), (7, 0, 0)])
+    with pytest.raises(RuntimeError) as refused:
+        bpy.ops.walker.generate()
+    line = str(refused.value)
+    said = re.search(
+        r"the ground rises at (\d+)°, steeper than the 30° a walker can climb.* at \(([\d.]+), ", line
+    )
+    assert said and "\n" not in line.strip(), line
+    assert 38 <= int(said[1]) <= 42 and 1.5 < float(said[2]) < 2.6  # at the foot of the ramp
+    assert "too high to climb" not in line
+    assert arm.animation_data is None or arm.animation_data.action is None
