@@ -3,9 +3,14 @@
 lands past it) is refused with where and when, and nothing is baked; the same walk at a walking
 pace bakes. A walk that slides a foot past the slip limit (checks.SLIP, 1 mm; here the limit is
 set below what this walk measurably slides) is refused in the status line naming the foot, the
-millimetres, the frame and the time, and nothing is baked."""
+millimetres, the frame and the time, and nothing is baked. Sliders that combine into no walk
+(Double Support 0.01, step length × cadence 3.6 or 0.056 m/s) are refused in one line; the
+Feminine preset's narrow steps, round a sharp corner, bake feet that never pass through each
+other."""
 
+import dataclasses
 import re
+from pathlib import Path
 
 import blender_setup
 import bpy
@@ -85,3 +90,42 @@ def test_a_walk_sliding_past_the_slip_limit_is_refused_in_the_ui_and_nothing_bak
     assert len(bpy.data.actions) == 0
     monkeypatch.undo()  # the real limit: the same walk bakes
     assert bpy.ops.walker.generate() == {"FINISHED"}, arm.walker.status
+
+
+@pytest.mark.parametrize(
+    ("settings", "said"),
+    [
+        ({"double_support": 0.01}, r"Double Support = 0.01 is outside 0.08..0.4, or 0: from the speed"),
+        ({"step_length": 1.2, "cadence": 180.0}, r"is 3.60 m/s, not a walking speed \(0.1 to 3 m/s\)"),
+        ({"step_length": 0.4, "cadence": 8.4}, r"is 0.06 m/s, not a walking speed \(0.1 to 3 m/s\)"),
+    ],
+    ids=["double-support", "too-fast", "too-slow"],
+)
+def test_sliders_that_combine_into_no_walk_are_one_line_and_nothing_baked(over_box, settings, said):
+    for name, value in settings.items():
+        setattr(over_box.walker, name, value)
+    with pytest.raises(RuntimeError, match=said) as refused:
+        bpy.ops.walker.generate()
+    assert "\n" not in str(refused.value).strip() and over_box.walker.status_error
+    assert over_box.animation_data is None or over_box.animation_data.action is None
+
+
+def test_the_feminine_preset_round_a_sharp_corner_bakes_feet_clear_of_each_other(bpy_empty):
+    """Feminine's narrow steps clipped the feet in 28 of 166 frames, the final standing pose
+    included; a 90° corner clipped them by 10-40 mm. Read back from the baked pose."""
+    scenes.floor()
+    arm = scenes.walker_human(1.75)
+    arm.walker.path = scenes.route([(0, 0, 0), (3, 0, 0), (3, 3, 0)])
+    bpy.context.view_layer.objects.active = arm
+    feminine = Path(__file__).parents[2] / "presets" / "styles" / "feminine.toml"
+    assert bpy.ops.walker.load_preset(filepath=str(feminine)) == {"FINISHED"}
+    assert bpy.ops.walker.generate() == {"FINISHED"}, arm.walker.status
+    inputs = pipeline.gather(bpy.context.scene, arm)
+    motion = inputs.cache.engine.synthesize(inputs.request)
+    frames = arm.walker.frame_start + np.arange(len(motion.times))
+    baked = dataclasses.replace(
+        motion, transforms=scenes.baked_transforms(arm, inputs.mapping, inputs.frame, frames)
+    )
+    assert checks.crossing(baked) is None
+    gap = checks.foot_spheres(baked, "L")[0] - checks.foot_spheres(baked, "R")[0]
+    assert np.linalg.norm(gap[..., :2], axis=-1).min() < 0.25  # the feet do come close

@@ -2,7 +2,8 @@
 (tests/blender/test_self_check.py): a walk too fast for its obstacle (2.2 m/s over a 15 cm box)
 and a walk sliding a foot past the slip limit (here set below what the walk measurably slides)
 each exit 1 with one located line naming the armature, and write nothing; the input is left
-byte for byte."""
+byte for byte. So do sliders that combine into no walk (Double Support 0.01, step length ×
+cadence 3.6 m/s)."""
 
 import re
 import sys
@@ -10,6 +11,7 @@ from pathlib import Path
 
 import blender_setup
 import bpy
+import pytest
 from cli_checks import error_line, sha256
 
 BLENDER_TESTS = str(Path(__file__).parents[1] / "blender")
@@ -24,8 +26,9 @@ pipeline = blender_setup.walker_module("walker_addon.pipeline")
 WHERE = r"at \((-?[\d.]+), (-?[\d.]+), -?[\d.]+\), frame \d+ \([\d.]+ s in\): not baked; try a lower speed"
 
 
-def _saved(tmp_path, speed, box=True):
-    """walk.blend: a floor (and a 15 cm box across the route), Walker Human "A" on a 6 m route."""
+def _saved(tmp_path, speed, box=True, **settings):
+    """walk.blend: a floor (and a 15 cm box across the route), Walker Human "A" on a 6 m route
+    with its `settings`."""
     blender_setup.reset_scene()
     scenes.floor()
     if box:
@@ -34,6 +37,8 @@ def _saved(tmp_path, speed, box=True):
     rig.name = "A"
     rig.walker.path = scenes.route([(0, 0, 0), (3, 0, 0), (6, 0, 0)])
     rig.walker.speed = speed
+    for name, value in settings.items():
+        setattr(rig.walker, name, value)
     source = tmp_path / "walk.blend"
     bpy.ops.wm.save_as_mainfile(filepath=str(source), copy=True)
     return source
@@ -89,3 +94,22 @@ def test_a_walk_sliding_past_the_slip_limit_exits_1_and_writes_nothing(tmp_path,
     finally:
         blender_setup.reset_scene()
     assert out.exists()
+
+
+@pytest.mark.parametrize(
+    ("settings", "said"),
+    [
+        ({"double_support": 0.01}, "Double Support = 0.01 is outside 0.08..0.4, or 0: from the speed"),
+        ({"step_length": 1.2, "cadence": 180.0}, "is 3.60 m/s, not a walking speed (0.1 to 3 m/s)"),
+    ],
+    ids=["double-support", "too-fast"],
+)
+def test_sliders_that_combine_into_no_walk_exit_1_in_one_line(run_walker, tmp_path, settings, said):
+    source = _saved(tmp_path, 1.33, box=False, **settings)
+    blender_setup.reset_scene()
+    before = sha256(source)
+    refused = run_walker("bake", source.name, "--output", "out.blend", cwd=tmp_path)
+    assert refused.returncode == 1
+    line = error_line(refused)
+    assert line.startswith("walker: A: ") and said in line, line
+    assert sha256(source) == before and not (tmp_path / "out.blend").exists()
