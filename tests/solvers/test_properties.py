@@ -97,6 +97,18 @@ cases = st.fixed_dictionaries(
         "sliders": {"swing_knee": 20.0, "knee_stance": 9.8, "pelvic_rotation": 13.9, "clearance": 0.003},
     }
 )
+# and, up a ramp with the least Double Support and Swing Knee 20°, an ankle bent to -113° (the
+# toes pointing back past the shin, 9 cm off the ramp) that baked; now refused (checks.bending)
+@example(
+    {
+        "length": 4.0,
+        "turn": 30.0,
+        "terrain": "ramp",
+        "size": 0.84,
+        "speed": 1.48,
+        "sliders": {"double_support": 0.08, "swing_knee": 20.0},
+    }
+)
 def test_every_walk_is_sound_or_a_clear_error(rig, case):
     path, ground = route(case["length"], case["turn"]), terrain(case["terrain"], case["size"])
     try:
@@ -114,6 +126,7 @@ def test_every_walk_is_sound_or_a_clear_error(rig, case):
     assert planted_drift(motion.transforms, rig, motion.plan, motion.times) <= 0.001
     worst = max(float(c.max(initial=0.0)) for c in slip(motion.transforms, rig, ground).values())
     assert worst <= 0.001, f"a sole slid {worst * 1000:.2f} mm while it touched"  # DESIGN.md's slip
+    assert checks.stretching(motion) is None and checks.bending(motion) is None  # joints whole
 
 
 def test_lifting_off_before_stairs_slides_at_most_1_mm_or_is_refused_for_it():
