@@ -129,3 +129,22 @@ def test_the_feminine_preset_round_a_sharp_corner_bakes_feet_clear_of_each_other
     assert checks.crossing(baked) is None
     gap = checks.foot_spheres(baked, "L")[0] - checks.foot_spheres(baked, "R")[0]
     assert np.linalg.norm(gap[..., :2], axis=-1).min() < 0.25  # the feet do come close
+
+
+def test_a_leg_bent_past_the_joint_limits_is_refused_naming_the_joint(bpy_empty, monkeypatch):
+    """checks.JOINT_RANGE, here with the knee's limit set below the walk's own swing peak: the
+    status line names the knee, its angle and the limit, and nothing is baked."""
+    scenes.floor()
+    arm = scenes.walker_human(1.75)
+    arm.walker.path = scenes.route([(0, 0, 0), (3, 0, 0), (6, 0, 0)])
+    inputs = pipeline.gather(bpy.context.scene, arm)
+    motion = inputs.cache.engine.synthesize(inputs.request)
+    peak = max(float(a["knee"].max()) for a in metrics.joint_angles(motion.transforms, motion.rig).values())
+    assert 50.0 < peak < checks.JOINT_RANGE["knee"][1]  # a sound swing knee
+    limit = float(int(peak) - 10)
+    monkeypatch.setitem(checks.JOINT_RANGE, "knee", (-15.0, limit))
+    bent = rf"the walk would bend the (left|right) knee to \d+° \(limit -15° to {limit:g}°\) at \("
+    with pytest.raises(RuntimeError, match=bent):
+        bpy.ops.walker.generate()
+    assert arm.walker.status_error and "not baked" in arm.walker.status
+    assert arm.animation_data is None or arm.animation_data.action is None
