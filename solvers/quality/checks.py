@@ -87,17 +87,21 @@ def sliding(motion: Motion, terrain, limit: float | None = None) -> Violation | 
     tracks = sole_tracks(motion.transforms, motion.rig)
     pts = np.stack([np.stack([tracks[s][n] for n in ("heel", "ball", "toe")], axis=1) for s in SIDES], axis=1)
     ground = terrain.height(pts[..., :2])
-    worst = [float(c.max(initial=0.0)) for c in contact_slips(pts, ground, TOUCH)]
-    side = int(np.argmax(worst))
-    if worst[side] <= limit:
+    contacts = contact_slips(pts, ground, TOUCH)  # per side, each contact's slip
+    side = int(np.argmax([c.max(initial=0.0) for c in contacts]))
+    if contacts[side].max(initial=0.0) <= limit:
         return None
-    # the slip of the contacts so far only grows with the frames: bisect for where it passes `limit`
-    lo, hi = 0, len(pts) - 1  # the walk up to frame lo is within it, up to frame hi it is not
+
+    def so_far(frame):  # the slip of that foot's contacts up to `frame`, which only grows with it
+        upto = slice(0, frame + 1)
+        return contact_slips(pts[upto, side : side + 1], ground[upto, side : side + 1], TOUCH)[0]
+
+    lo, hi = 0, len(pts) - 1  # bisect: the foot is within `limit` up to frame lo, not up to frame hi
     while hi - lo > 1:
         mid = (lo + hi) // 2
-        so_far = contact_slips(pts[: mid + 1, side : side + 1], ground[: mid + 1, side : side + 1], TOUCH)[0]
-        lo, hi = (mid, hi) if so_far.max(initial=0.0) <= limit else (lo, mid)
-    what = f"slide the {_side_word(SIDES[side])} foot {worst[side] * 1000:.1f} mm while it touches the ground"
+        lo, hi = (mid, hi) if so_far(mid).max(initial=0.0) <= limit else (lo, mid)
+    slid = contacts[side][len(so_far(hi)) - 1]  # the whole of the contact that passed `limit` there
+    what = f"slide the {_side_word(SIDES[side])} foot {slid * 1000:.1f} mm while it touches the ground"
     return Violation(what, hi, tuple(tracks[SIDES[side]]["ball"][hi]))
 
 

@@ -45,11 +45,12 @@ def _broken(motion, side, frames, below, angle_deg=0.0, shift=(0.0, 0.0, 0.0)):
     return dataclasses.replace(motion, transforms=T)
 
 
-def _planted(motion, side_index):
-    """Frames of the middle contact of one foot, heel strike to toe-off."""
+def _planted(motion, side_index, which=None):
+    """Frames of one foot's contact (`which`: its index among that foot's; default the middle
+    one), heel strike to toe-off."""
     plan, times = motion.plan, motion.times
     own = np.nonzero(plan.side == side_index)[0]
-    k = own[len(own) // 2]
+    k = own[len(own) // 2 if which is None else which]
     return np.nonzero((times >= plan.heel_strike[k]) & (times <= plan.toe_off[k]))[0]
 
 
@@ -79,6 +80,19 @@ def test_a_planted_foot_sliding_3_mm_is_refused_with_the_foot_the_frame_and_the_
     assert f"frame {100 + found.frame} ({motion.times[found.frame]:.2f} s in)" in line
     assert "not baked; try a lower speed" in line and "\n" not in line
     assert checks.sliding(motion, ground) is None
+
+
+def test_of_two_sliding_contacts_the_first_past_the_limit_is_named_with_its_own_mm(walk):
+    motion, ground = walk
+    broken = motion
+    for which, mm in ((1, 1.5), (-2, 3.0)):  # an early contact slides 1.5 mm, a late one 3 mm
+        frames = _planted(broken, 0, which)
+        slide = np.zeros((len(frames), 3))
+        slide[:, 1] = np.linspace(0.0, mm / 1000, len(frames))
+        broken = _broken(broken, "L", frames, "thigh", shift=slide)
+    found = checks.sliding(broken, ground)
+    early = _planted(motion, 0, 1)
+    assert found.what.startswith("slide the left foot 1.5 mm") and early[0] < found.frame <= early[-1]
 
 
 def test_a_leg_stretched_past_its_reach_is_refused_at_its_joint(walk):
