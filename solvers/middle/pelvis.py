@@ -26,9 +26,14 @@ from ..shared.curves import Profile, cubic, handles
 from ..shared.ik import knee_hip_distance
 from ..shared.skeleton import SIDE_SIGN, RigGeometry
 from ..shared.transforms import body_rotation
-from .stance import StanceModel
+from .stance import StanceModel, level_steps
 
-SUMMIT_ALONG_FOOT = 0.8  # where along the stance foot (heel 0, toe 1) the summit lies
+# where along the stance foot (heel 0, toe 1) the summit lies: on level ground with the hip a
+# little ahead of the ankle, as in normal gait at mid-stance (Schwartz et al. 2008: hip ~11°,
+# knee ~10°, ankle ~9° dorsiflexed at 30 % of the cycle); on stairs and slopes further on, towards
+# the ball, which lets the leading leg reach the next tread
+SUMMIT_ALONG_FOOT = 0.57
+SUMMIT_ALONG_FOOT_CLIMBING = 0.8
 STANDING_KNEE = np.radians(2.0)  # not locked straight: a locked knee is a singular pose
 
 
@@ -147,7 +152,10 @@ def _key_layout(plan: Plan, style) -> PelvisKeys:
     # over the stance foot, towards its ball (the hip passes over the ankle a little before
     # mid-stance, which lets the leading leg reach its heel strike), except
     # the last summit, where the walker slows down into standing
-    ms_s = plan.s[ms_feet] + plan.foot.heel + SUMMIT_ALONG_FOOT * (plan.foot.toe - plan.foot.heel)
+    level = level_steps(plan, ms_feet - 1, ms_feet) & level_steps(plan, ms_feet, ms_feet + 1)
+    level[0] = False  # the first step out of standing keeps the hip further on, as it speeds up
+    along = np.where(level, SUMMIT_ALONG_FOOT, SUMMIT_ALONG_FOOT_CLIMBING)
+    ms_s = plan.s[ms_feet] + plan.foot.heel + along * (plan.foot.toe - plan.foot.heel)
     ms_s[-1] = plan.s[-2] - 0.15 * (plan.s[-2] - plan.s[-3])
     ms_s = np.maximum.accumulate(np.minimum(ms_s, plan.s[-1]))
     side = SIDE_SIGN[plan.side]

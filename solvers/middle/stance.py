@@ -36,8 +36,24 @@ LANDING_KNEE = np.radians(8.0)
 # its lift-off angle (about 12° at 50 % of the cycle); the rest comes in pre-swing.
 PUSH_AT_OPPOSITE_STRIKE = 0.2
 TRAILING_KNEE = np.radians(6.0)  # the trailing knee the heel rise keeps in terminal stance
+# the steepest heel strike (toes up): on level ground about the 20-25° of normal gait (a steeper
+# one plantarflexes too far in the heel rocker), elsewhere what stairs and slopes need
+PLACE_ON_MAX = np.radians(25.0)
+PLACE_ON_MAX_CLIMBING = np.radians(35.0)
+LEVEL_SLOPE = np.radians(3.0)
+LEVEL_RISE = 0.02  # m
 RISE_SAMPLES = 24
 CORNER = 0.01  # s: half-width of the rounded corners between linear pieces
+
+
+def level_steps(plan: Plan, trail, lead) -> np.ndarray:
+    """True for steps between two footprints on the same level plane (no stair edge, no rise, a
+    surface within LEVEL_SLOPE of horizontal): there the level-walking rules hold (the summit's
+    place, the valley's depth and the landing knee); stairs and slopes keep their own shape."""
+    flat = plan.normal[:, 2] >= np.cos(LEVEL_SLOPE)
+    same = np.abs(plan.position[lead, 2] - plan.position[trail, 2]) < LEVEL_RISE
+    edge = plan.crosses_edge[lead] | plan.crosses_edge[trail]
+    return flat[lead] & flat[trail] & same & ~edge
 
 
 def foot_rotation(yaw, pitch, roll, phi):
@@ -275,7 +291,10 @@ class StanceModel:
         leaving = np.nonzero(np.isfinite(p.toe_off))[0]
         stairs = p.crosses_edge
         if len(landing):
-            bounds = np.where(stairs[landing], np.radians(8.0), np.radians(35.0))
+            level = level_steps(p, landing - 1, landing)
+            bounds = np.where(
+                stairs[landing], np.radians(8.0), np.where(level, PLACE_ON_MAX, PLACE_ON_MAX_CLIMBING)
+            )
             straight = np.array([knee_hip_distance(leg, LANDING_KNEE) / leg.reach for leg in legs])
             place_on[landing] = self._solve(
                 legs,

@@ -23,7 +23,7 @@ from ..low.determinants import MDS
 from ..shared.ik import body_axes, knee_direction, leg_angles_axes, legs_by_side, two_bone
 from ..shared.skeleton import RigGeometry
 from ..shared.transforms import apply, norm
-from .pelvis import PelvisModel
+from .pelvis import PelvisModel, level_steps
 from .stance import StanceModel
 
 GRID = 5  # cells per side, per level (figure 5)
@@ -31,6 +31,8 @@ DEPTH = 0.038  # area A reaches this share of the leg length (3.5 cm at 1.75 m) 
 # summit: with the summit's own rise that gives the physiological 4-5 cm vertical excursion. Eq. 3
 # alone favours ever deeper valleys (bent knees keep IK angles insensitive), so A, not the
 # objective, bounds it.
+SHALLOW = 0.35  # and at least this share of the step's compass-gait drop below it
+SHALLOW_CAP = 0.75
 SPAN = 0.15  # and this share of the step either side of the profile's mid double support
 SAMPLES = 12  # IK evaluations per support-leg portion
 REACH_SLACK = 0.01  # share of the leg a candidate may overreach (the final reach check lowers it)
@@ -42,8 +44,6 @@ SEARCH_SOFT = 0.97  # share of the reach from which the search's IK eases into e
 LANDING_KNEE = np.radians(9.0)
 LOADING_KNEE = np.radians(22.0)
 LANDING_PENALTY = 3e4
-LEVEL_SLOPE = np.radians(3.0)
-LEVEL_RISE = 0.02  # m
 
 
 @dataclass
@@ -105,8 +105,18 @@ def valley_problem(model: PelvisModel, stance: StanceModel, rig: RigGeometry, le
     mid = s_a + (s_b - s_a) * float(model.curve.profile.D(0.5))
     half = SPAN * (s_b - s_a)
     top = np.minimum(z_a, z_b)
+    leg = rig.leg_length
+    compass = leg - np.sqrt(np.maximum(leg * leg - (0.5 * (s_b - s_a)) ** 2, 0.0))
+    level = level_steps(plan, trail, lead).astype(float)
+    steady = np.ones(len(mds))
+    steady[[0, -1]] = 0.0  # starting and stopping steps keep the whole of A
+    shallow = level * steady * np.minimum(SHALLOW * compass, SHALLOW_CAP * DEPTH * leg)
     area = np.stack(
-        [np.stack([mid - half, mid + half], -1), np.stack([top - DEPTH * rig.leg_length, top], -1)], axis=1
+        [
+            np.stack([mid - half, mid + half], -1),
+            np.stack([top - DEPTH * leg, top - shallow], -1),
+        ],
+        axis=1,
     )
     nominal = np.column_stack([keys.s[mds], keys.z[mds]])
     _, rot = model.world(base, times)
@@ -125,17 +135,8 @@ def valley_problem(model: PelvisModel, stance: StanceModel, rig: RigGeometry, le
         body_axes(rot),
         body_axes(foot_rot),
         knee_direction(foot_rot),
-        _level(plan, trail, lead),
+        level,
     )
-
-
-def _level(plan, trail, lead):
-    """1.0 for steps between two footprints on the same level plane (no stair edge, no rise, a
-    surface within LEVEL_SLOPE of horizontal), else 0: stairs and slopes keep their own knee."""
-    flat = plan.normal[:, 2] >= np.cos(LEVEL_SLOPE)
-    same = np.abs(plan.position[lead, 2] - plan.position[trail, 2]) < LEVEL_RISE
-    edge = plan.crosses_edge[lead] | plan.crosses_edge[trail]
-    return (flat[lead] & flat[trail] & same & ~edge).astype(float)
 
 
 def valley_scores(model: PelvisModel, vp: ValleyProblem, legs, weights, cand_s, cand_z):
