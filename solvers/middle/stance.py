@@ -32,9 +32,10 @@ REACH_MARGIN = 0.99  # contact events keep the leg this far inside its reach
 # At heel strike the knee is nearly straight (normative about 5°, Schwartz et al. 2008): the
 # place-on angle keeps the landing leg no longer than this knee flexion allows.
 LANDING_KNEE = np.radians(8.0)
-# The heel rises slowly at first: at the other foot's heel strike the foot has reached a fifth of
-# its lift-off angle (about 12° at 50 % of the cycle); the rest comes in pre-swing.
-PUSH_AT_OPPOSITE_STRIKE = 0.2
+# The heel rises slowly at first: at the other foot's heel strike the foot has reached a tenth of
+# its lift-off angle (about 6° at 50 % of the cycle, unless the reach needs more); the rest comes
+# in pre-swing (a faster early rise bent the knee in terminal stance beyond the norm's 6-10°).
+PUSH_AT_OPPOSITE_STRIKE = 0.1
 TRAILING_KNEE = np.radians(6.0)  # the trailing knee the heel rise keeps in terminal stance
 # the steepest heel strike (toes up): on level ground about the 20-25° of normal gait (a steeper
 # one plantarflexes too far in the heel rocker), elsewhere what stairs and slopes need

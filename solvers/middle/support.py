@@ -60,7 +60,7 @@ def build_support(plan: Plan, rig: RigGeometry, settings, profile) -> Support:
     weights = (st.weight_hip, st.weight_knee, st.weight_ankle)
     for _ in range(SEARCH_PASSES):
         model = pelvis(keys)
-        vp = valley_problem(model, stance, rig, legs)
+        vp = valley_problem(model, stance, rig, legs, np.radians(st.knee_stance))
         chosen, scores = search_valleys(model, vp, legs, weights)
         keys.s[vp.steps], keys.z[vp.steps] = chosen[:, 0], chosen[:, 1]
         model = pelvis(keys)

@@ -26,8 +26,8 @@ the first frame of the swing on ramps and stairs.
 
 The foot's orientation interpolates the two footprints' surface frames; its angle to the surface
 runs by a cubic Hermite from the lift-off angle, leaving with the push-off's angular rate, to the
-place-on angle, arriving steadily (heel strike is an impact); the toe straightens from its
-push-off bend over the swing.
+place-on angle, arriving steadily (heel strike is an impact) a little before heel strike (ARRIVE);
+the toe straightens from its push-off bend over the swing.
 """
 
 from __future__ import annotations
@@ -53,6 +53,9 @@ CONTACT_TOLERANCE = 0.001  # m the sole may graze the ground right at lift-off a
 STEP_UP = 0.03  # m: ground ahead this much above the lift-off sole makes the foot rise first
 ROLL_ON = 0.75  # share of the push-off's angular rate the foot keeps after lift-off
 ROLL_SETTLE = 0.15  # share of the swing over which the foot's rate settles from all to ROLL_ON of it
+# the foot reaches its place-on angle this share into the swing and holds it onto the heel: a
+# gait lab's ankle is back at neutral in terminal swing (it was 10° plantarflexed at 80-88 %)
+ARRIVE = 0.97
 WARP = 0.25  # share of the swing spent rising in place (step up) or descending in place (step down)
 WARP_ROUND = 0.3  # how much of that share rounds the start and stop of the forward motion
 # near the ground the sole does not slide: until its lowest point is PIN_TOUCH above the terrain
@@ -285,8 +288,9 @@ class SwingModel:
         pitch = st.pitch[k0] + (st.pitch[k1] - st.pitch[k0]) * blend
         roll = st.roll[k0] + (st.roll[k1] - st.roll[k0]) * blend
         p = self.phi[i]
-        h00, h10, h01, h11 = hermite_basis(t_or)
-        scale = 1.0 - self.warp[i, 1]  # Hermite slopes per unit of the shortened interval
+        t_phi = np.clip(tau / ((1.0 - self.warp[i, 1]) * ARRIVE), 0.0, 1.0)
+        h00, h10, h01, h11 = hermite_basis(t_phi)
+        scale = (1.0 - self.warp[i, 1]) * ARRIVE  # Hermite slopes per unit of the shortened interval
         phi = h00 * p[..., 0] + h10 * p[..., 1] * scale + h01 * p[..., 2] + h11 * p[..., 3] * scale
         # the foot leaves with all of the push-off's rate (so the ball joint and the flat toe stay
         # put as the ankle continues its motion: no slide at lift-off) and settles to ROLL_ON of it

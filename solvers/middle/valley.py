@@ -20,19 +20,23 @@ from dataclasses import dataclass, fields, replace
 import numpy as np
 
 from ..low.determinants import MDS
-from ..shared.ik import body_axes, knee_direction, leg_angles_axes, legs_by_side, two_bone
+from ..shared.ik import body_axes, knee_direction, knee_hip_distance, leg_angles_axes, legs_by_side, two_bone
 from ..shared.skeleton import RigGeometry
 from ..shared.transforms import apply, norm
 from .pelvis import PelvisModel, level_steps
 from .stance import StanceModel
 
 GRID = 5  # cells per side, per level (figure 5)
-DEPTH = 0.038  # area A reaches this share of the leg length (3.5 cm at 1.75 m) below the lower
+DEPTH = 0.042  # area A reaches this share of the leg length (3.9 cm at 1.75 m) below the lower
 # summit: with the summit's own rise that gives the physiological 4-5 cm vertical excursion. Eq. 3
 # alone favours ever deeper valleys (bent knees keep IK angles insensitive), so A, not the
 # objective, bounds it.
-SHALLOW = 0.35  # and at least this share of the step's compass-gait drop below it
-SHALLOW_CAP = 0.75
+# On level steady steps the valley also lies at least this share of the step's compass-gait drop
+# (straight legs, figure 3: 3.5 cm at 1.75 m and eq. 1's step) below the summit, at most
+# SHALLOW_CAP of DEPTH: eq. 3 alone kept some rigs' pelvis nearly level (1.5-2 cm)
+SHALLOW = 0.46
+SHALLOW_CAP = 0.9
+REFERENCE_KNEE = np.radians(5.0)  # the support knee at the summits A is measured from
 SPAN = 0.15  # and this share of the step either side of the profile's mid double support
 SAMPLES = 12  # IK evaluations per support-leg portion
 REACH_SLACK = 0.01  # share of the leg a candidate may overreach (the final reach check lowers it)
@@ -74,7 +78,11 @@ class ValleyProblem:
         return ValleyProblem(**{f.name: take(getattr(self, f.name)) for f in fields(self)})
 
 
-def valley_problem(model: PelvisModel, stance: StanceModel, rig: RigGeometry, legs) -> ValleyProblem:
+def valley_problem(
+    model: PelvisModel, stance: StanceModel, rig: RigGeometry, legs, summit_knee: float = REFERENCE_KNEE
+) -> ValleyProblem:
+    """Eq. 3's samples for every valley; `summit_knee` (radians) is the support knee at the
+    summits (the "knee at mid-stance" slider)."""
     keys, curve, plan = model.curve.keys, model.curve, model.plan
     mds = np.nonzero(keys.kind == MDS)[0]
     trail = keys.foot[mds - 1]  # footprint n (support at the previous MS)
@@ -98,26 +106,7 @@ def valley_problem(model: PelvisModel, stance: StanceModel, rig: RigGeometry, le
     leg_side = plan.side[np.stack([trail, lead], axis=1)]
     ankle_rest = np.stack([legs[0].ankle, legs[1].ankle])[leg_side][:, :, None, :]
     ankle = apply(t_foot, ankle_rest)
-    s_a, s_b = keys.s[mds - 1], keys.s[mds + 1]
-    z_a, z_b = keys.z[mds - 1], keys.z[mds + 1]
-    # Area A: the valley lies below the lower summit by at most DEPTH of the leg, and within
-    # SPAN of the step around where the generic profile puts the pelvis at mid double support
-    mid = s_a + (s_b - s_a) * float(model.curve.profile.D(0.5))
-    half = SPAN * (s_b - s_a)
-    top = np.minimum(z_a, z_b)
-    leg = rig.leg_length
-    compass = leg - np.sqrt(np.maximum(leg * leg - (0.5 * (s_b - s_a)) ** 2, 0.0))
-    level = level_steps(plan, trail, lead).astype(float)
-    steady = np.ones(len(mds))
-    steady[[0, -1]] = 0.0  # starting and stopping steps keep the whole of A
-    shallow = level * steady * np.minimum(SHALLOW * compass, SHALLOW_CAP * DEPTH * leg)
-    area = np.stack(
-        [
-            np.stack([mid - half, mid + half], -1),
-            np.stack([top - DEPTH * leg, top - shallow], -1),
-        ],
-        axis=1,
-    )
+    area, level = _area(model, rig, legs, mds, trail, lead, summit_knee)
     nominal = np.column_stack([keys.s[mds], keys.z[mds]])
     _, rot = model.world(base, times)
     hip_offset = np.einsum("...ij,...j->...i", rot, model.hip_offsets[leg_side][:, :, None, :])
@@ -137,6 +126,30 @@ def valley_problem(model: PelvisModel, stance: StanceModel, rig: RigGeometry, le
         knee_direction(foot_rot),
         level,
     )
+
+
+def _area(model: PelvisModel, rig: RigGeometry, legs, mds, trail, lead, summit_knee):
+    """Area A of every valley ((n, 2, 2): [[s_lo, s_hi], [z_lo, z_hi]]) and which steps are level.
+
+    The valley lies below the lower summit by at most DEPTH of the leg, and within SPAN of the
+    step around where the generic profile puts the pelvis at mid double support; on level steady
+    steps at least SHALLOW of the compass gait's drop below it (the pelvis rises and falls 4-5 cm
+    as in normal gait). Measured from the summit a REFERENCE_KNEE support knee gives: a stiffer
+    knee at mid-stance lifts the summit, not the valley the legs reach at double support."""
+    keys, plan = model.curve.keys, model.plan
+    s_a, s_b = keys.s[mds - 1], keys.s[mds + 1]
+    top = np.minimum(keys.z[mds - 1], keys.z[mds + 1])
+    mid = s_a + (s_b - s_a) * float(model.curve.profile.D(0.5))
+    half = SPAN * (s_b - s_a)
+    leg = rig.leg_length
+    compass = leg - np.sqrt(np.maximum(leg * leg - (0.5 * (s_b - s_a)) ** 2, 0.0))
+    level = level_steps(plan, trail, lead).astype(float)
+    lift = level * (knee_hip_distance(legs[0], summit_knee) - knee_hip_distance(legs[0], REFERENCE_KNEE))
+    steady = np.ones(len(mds))
+    steady[[0, -1]] = 0.0  # starting and stopping steps keep the whole of A
+    shallow = level * steady * np.minimum(SHALLOW * compass, SHALLOW_CAP * DEPTH * leg)
+    z = np.stack([top - lift - DEPTH * leg, top - lift - shallow], -1)
+    return np.stack([np.stack([mid - half, mid + half], -1), z], axis=1), level
 
 
 def valley_scores(model: PelvisModel, vp: ValleyProblem, legs, weights, cand_s, cand_z):
