@@ -65,6 +65,9 @@ WARP_ROUND = 0.3  # how much of that share rounds the start and stop of the forw
 PIN_TOUCH, PIN_RELEASE = 0.003, 0.01
 PIN_BLEND = 0.001  # m: how much nearer the ground one sole point must be to be held alone
 PIN_NEAR, PIN_FAR = 0.01, 0.03  # m the held point may be from its free place: held fully, let go
+# the same for the ball just after lift-off: stepping up, the foot leaves without forward speed
+# and its free pose swings the ball 15 mm back in the first frame (2.6-6 mm slid at 2.4 m/s)
+PIN_NEAR_LIFT, PIN_FAR_LIFT = 0.02, 0.04
 RAISE_RANGE = (-0.1, 0.6)  # metres the in-between points may move from the higher end's level
 FOLD_REACH = 0.6  # the fold applies while the ankle is within this share of the folded leg behind the hip
 REACH_FROM, REACH_UNTIL = 0.15, LOW_AT  # reach is a constraint between these shares of the swing:
@@ -333,7 +336,8 @@ class SwingModel:
         for xy in (pts[..., :2], pts[..., :2] + full[..., None, :]):  # free and held
             ground = self.terrain.height(xy)
             low = np.minimum(low, np.min(np.where(np.isnan(ground), np.inf, pts[..., 2] - ground), axis=-1))
-        near = smoothstep((PIN_FAR - np.linalg.norm(full, axis=-1)) / (PIN_FAR - PIN_NEAR))
+        near_m, far_m = np.where(early, PIN_NEAR_LIFT, PIN_NEAR), np.where(early, PIN_FAR_LIFT, PIN_FAR)
+        near = smoothstep((far_m - np.linalg.norm(full, axis=-1)) / (far_m - near_m))
         hold = (1.0 - smoothstep((low - PIN_TOUCH) / (PIN_RELEASE - PIN_TOUCH))) * near
         t_foot, t_toe = t_foot.copy(), t_toe.copy()
         t_foot[..., :2, 3] += hold[..., None] * full
