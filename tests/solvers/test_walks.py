@@ -122,17 +122,18 @@ def test_level_gait_cycle_against_the_norm(rigs, rig_name, scene):
     m, _ = walk(rigs[rig_name], scene)
     curves = N.mean_cycles(M.joint_angles(m.transforms, m.rig), m.times, m.plan)
     cmp, ev = N.compare(curves), N.key_events(curves)
-    # bounds just outside what both rigs reach (README "Quality": Walker Human 10.8-12.1° at heel
-    # strike and a 28-30° loading peak, knee r 0.92-0.94; the targets are 10°, 25° and 0.95)
-    assert ev["knee_hs"] <= 12.5
-    assert 15.0 <= ev["knee_lr_peak"] <= 30.5
-    assert ev["ankle_rocker"] <= -3.0 and ev["ankle_rocker_at"] <= 8
-    assert cmp["knee"]["r"] >= 0.91 and cmp["knee"]["within"] >= 0.85
-    assert cmp["hip"]["r"] >= 0.95
+    # bounds just outside what both rigs reach (README "Quality": 5.8-10.5° at heel strike, a
+    # 17-25° loading peak, knee r 0.965-0.987 with 92-100 % within ±2 SD; the targets are 10°,
+    # 12-25° and 0.95 / 90 %)
+    assert ev["knee_hs"] <= 11.0
+    assert 16.5 <= ev["knee_lr_peak"] <= 25.5
+    assert ev["ankle_rocker"] <= -4.5 and ev["ankle_rocker_at"] <= 8
+    assert cmp["knee"]["r"] >= 0.96 and cmp["knee"]["within"] >= 0.9
+    assert cmp["hip"]["r"] >= 0.96
     assert cmp["ankle"]["r"] >= 0.91 and cmp["ankle"]["within"] >= 0.85
     steady = (m.times > 2.0) & (m.times < m.times[-1] - 2.0)
     z = m.transforms[steady, 0, 2, 3]
-    assert 0.033 <= z.max() - z.min() <= 0.055
+    assert 0.035 <= z.max() - z.min() <= 0.055  # the norm: 3.5-5.5 cm
 
 
 @pytest.mark.parametrize("rig_name", ["walker_human", "stylised"])
