@@ -26,8 +26,8 @@ the first frame of the swing on ramps and stairs.
 
 The foot's orientation interpolates the two footprints' surface frames; its angle to the surface
 runs by a cubic Hermite from the lift-off angle, leaving with the push-off's angular rate, to the
-place-on angle, arriving steadily (heel strike is an impact) a little before heel strike (ARRIVE);
-the toe straightens from its push-off bend over the swing.
+place-on angle, arriving steadily (heel strike is an impact), eased out so the foot comes up
+early (EASE); the toe straightens from its push-off bend over the swing.
 """
 
 from __future__ import annotations
@@ -39,7 +39,7 @@ import numpy as np
 from ..shared.curves import Profile, hermite, hermite_basis, smoothstep
 from ..shared.ik import knee_hip_distance
 from ..shared.transforms import about_point, apply
-from .stance import StanceModel, _round_ramp, foot_rotation
+from .stance import StanceModel, _round_ramp, foot_rotation, level_steps
 from .swing_lp import least_cost
 
 SAMPLES = 48
@@ -53,9 +53,10 @@ CONTACT_TOLERANCE = 0.001  # m the sole may graze the ground right at lift-off a
 STEP_UP = 0.03  # m: ground ahead this much above the lift-off sole makes the foot rise first
 ROLL_ON = 0.75  # share of the push-off's angular rate the foot keeps after lift-off
 ROLL_SETTLE = 0.15  # share of the swing over which the foot's rate settles from all to ROLL_ON of it
-# the foot reaches its place-on angle this share into the swing and holds it onto the heel: a
-# gait lab's ankle is back at neutral in terminal swing (it was 10° plantarflexed at 80-88 %)
-ARRIVE = 0.97
+# the foot angle's Hermite runs on 1 - (1 - t)^EASE (leaving at the push-off's rate, arriving at
+# rest as before) on level ground: the foot comes up early in the swing, and a gait lab's ankle
+# is near neutral in terminal swing (it was 10-15° plantarflexed at 72-86 % of the cycle)
+EASE = 1.1
 WARP = 0.25  # share of the swing spent rising in place (step up) or descending in place (step down)
 WARP_ROUND = 0.3  # how much of that share rounds the start and stop of the forward motion
 # near the ground the sole does not slide: until its lowest point is PIN_TOUCH above the terrain
@@ -291,9 +292,10 @@ class SwingModel:
         pitch = st.pitch[k0] + (st.pitch[k1] - st.pitch[k0]) * blend
         roll = st.roll[k0] + (st.roll[k1] - st.roll[k0]) * blend
         p = self.phi[i]
-        t_phi = np.clip(tau / ((1.0 - self.warp[i, 1]) * ARRIVE), 0.0, 1.0)
+        ease = np.where(level_steps(st.plan, k0, k1), EASE, 1.0)  # stairs and slopes: not eased
+        t_phi = 1.0 - (1.0 - t_or) ** ease  # the foot comes up early in the swing
         h00, h10, h01, h11 = hermite_basis(t_phi)
-        scale = (1.0 - self.warp[i, 1]) * ARRIVE  # Hermite slopes per unit of the shortened interval
+        scale = (1.0 - self.warp[i, 1]) / ease  # Hermite slopes per unit of the eased interval
         phi = h00 * p[..., 0] + h10 * p[..., 1] * scale + h01 * p[..., 2] + h11 * p[..., 3] * scale
         # the foot leaves with all of the push-off's rate (so the ball joint and the flat toe stay
         # put as the ankle continues its motion: no slide at lift-off) and settles to ROLL_ON of it
