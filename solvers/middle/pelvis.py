@@ -6,7 +6,8 @@ coordinates (s along the route, lateral offset, height), so it follows the drawn
 turns. Keys, in time order: standing start, then alternately MS (mid-stance of each single
 support) and MDS (mid double support, halfway in time between two MSs), then the standing end.
 
-* Summit (MS): above the stance foot (towards its ball), at the height where the support knee has the
+* Summit (MS): above the stance foot (the hip a little ahead of the ankle on level ground, towards
+  the ball on stairs and slopes), at the height where the support knee has the
   "knee at mid-stance" flexion (bounciness).
 * Valley (MDS): anywhere in area A between the two summits, placed by the eq. 3 search
   (valley.py); here it starts halfway between them.
@@ -149,9 +150,8 @@ def _key_layout(plan: Plan, style) -> PelvisKeys:
     hs, to = plan.heel_strike, plan.toe_off
     ms_feet = np.arange(1, n - 1)
     ms_t = 0.5 * (to[ms_feet - 1] + hs[ms_feet + 1])
-    # over the stance foot, towards its ball (the hip passes over the ankle a little before
-    # mid-stance, which lets the leading leg reach its heel strike), except
-    # the last summit, where the walker slows down into standing
+    # over the stance foot (SUMMIT_ALONG_FOOT), except the last summit, where the walker slows
+    # down into standing
     level = level_steps(plan, ms_feet - 1, ms_feet) & level_steps(plan, ms_feet, ms_feet + 1)
     level[0] = False  # the first step out of standing keeps the hip further on, as it speeds up
     along = np.where(level, SUMMIT_ALONG_FOOT, SUMMIT_ALONG_FOOT_CLIMBING)

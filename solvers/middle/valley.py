@@ -23,8 +23,8 @@ from ..low.determinants import MDS
 from ..shared.ik import body_axes, knee_direction, knee_hip_distance, leg_angles_axes, legs_by_side, two_bone
 from ..shared.skeleton import RigGeometry
 from ..shared.transforms import apply, norm
-from .pelvis import PelvisModel, level_steps
-from .stance import StanceModel
+from .pelvis import PelvisModel
+from .stance import StanceModel, level_steps
 
 GRID = 5  # cells per side, per level (figure 5)
 DEPTH = 0.042  # area A reaches this share of the leg length (3.9 cm at 1.75 m) below the lower
@@ -146,7 +146,7 @@ def _area(model: PelvisModel, rig: RigGeometry, legs, mds, trail, lead, summit_k
     level = level_steps(plan, trail, lead).astype(float)
     lift = level * (knee_hip_distance(legs[0], summit_knee) - knee_hip_distance(legs[0], REFERENCE_KNEE))
     steady = np.ones(len(mds))
-    steady[[0, -1]] = 0.0  # starting and stopping steps keep the whole of A
+    steady[:1] = steady[-1:] = 0.0  # starting and stopping steps keep the whole of A
     shallow = level * steady * np.minimum(SHALLOW * compass, SHALLOW_CAP * DEPTH * leg)
     z = np.stack([top - lift - DEPTH * leg, top - lift - shallow], -1)
     return np.stack([np.stack([mid - half, mid + half], -1), z], axis=1), level
