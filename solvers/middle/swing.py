@@ -26,8 +26,8 @@ the first frame of the swing on ramps and stairs.
 
 The foot's orientation interpolates the two footprints' surface frames; its angle to the surface
 runs by a cubic Hermite from the lift-off angle, leaving with the push-off's angular rate, to the
-place-on angle, arriving steadily (heel strike is an impact); the toe straightens from its
-push-off bend over the swing.
+place-on angle, arriving steadily (heel strike is an impact), eased out so the foot comes up
+early (EASE); the toe straightens from its push-off bend over the swing.
 """
 
 from __future__ import annotations
@@ -39,7 +39,7 @@ import numpy as np
 from ..shared.curves import Profile, hermite, hermite_basis, smoothstep
 from ..shared.ik import knee_hip_distance
 from ..shared.transforms import about_point, apply
-from .stance import StanceModel, _round_ramp, foot_rotation
+from .stance import StanceModel, _round_ramp, foot_rotation, level_steps
 from .swing_lp import least_cost
 
 SAMPLES = 48
@@ -53,6 +53,10 @@ CONTACT_TOLERANCE = 0.001  # m the sole may graze the ground right at lift-off a
 STEP_UP = 0.03  # m: ground ahead this much above the lift-off sole makes the foot rise first
 ROLL_ON = 0.75  # share of the push-off's angular rate the foot keeps after lift-off
 ROLL_SETTLE = 0.15  # share of the swing over which the foot's rate settles from all to ROLL_ON of it
+# the foot angle's Hermite runs on 1 - (1 - t)^EASE (leaving at the push-off's rate, arriving at
+# rest as before) on level ground: the foot comes up early in the swing, and a gait lab's ankle
+# is near neutral in terminal swing (it was 10-15° plantarflexed at 72-86 % of the cycle)
+EASE = 1.1
 WARP = 0.25  # share of the swing spent rising in place (step up) or descending in place (step down)
 WARP_ROUND = 0.3  # how much of that share rounds the start and stop of the forward motion
 # near the ground the sole does not slide: until its lowest point is PIN_TOUCH above the terrain
@@ -62,6 +66,9 @@ WARP_ROUND = 0.3  # how much of that share rounds the start and stop of the forw
 PIN_TOUCH, PIN_RELEASE = 0.003, 0.01
 PIN_BLEND = 0.001  # m: how much nearer the ground one sole point must be to be held alone
 PIN_NEAR, PIN_FAR = 0.01, 0.03  # m the held point may be from its free place: held fully, let go
+# the same for the ball just after lift-off: stepping up, the foot leaves without forward speed
+# and its free pose swings the ball 15 mm back in the first frame (2.6-6 mm slid at 2.4 m/s)
+PIN_NEAR_LIFT, PIN_FAR_LIFT = 0.02, 0.04
 RAISE_RANGE = (-0.1, 0.6)  # metres the in-between points may move from the higher end's level
 FOLD_REACH = 0.6  # the fold applies while the ankle is within this share of the folded leg behind the hip
 REACH_FROM, REACH_UNTIL = 0.15, LOW_AT  # reach is a constraint between these shares of the swing:
@@ -285,8 +292,10 @@ class SwingModel:
         pitch = st.pitch[k0] + (st.pitch[k1] - st.pitch[k0]) * blend
         roll = st.roll[k0] + (st.roll[k1] - st.roll[k0]) * blend
         p = self.phi[i]
-        h00, h10, h01, h11 = hermite_basis(t_or)
-        scale = 1.0 - self.warp[i, 1]  # Hermite slopes per unit of the shortened interval
+        ease = np.where(level_steps(st.plan, k0, k1), EASE, 1.0)  # stairs and slopes: not eased
+        t_phi = 1.0 - (1.0 - t_or) ** ease  # the foot comes up early in the swing
+        h00, h10, h01, h11 = hermite_basis(t_phi)
+        scale = (1.0 - self.warp[i, 1]) / ease  # Hermite slopes per unit of the eased interval
         phi = h00 * p[..., 0] + h10 * p[..., 1] * scale + h01 * p[..., 2] + h11 * p[..., 3] * scale
         # the foot leaves with all of the push-off's rate (so the ball joint and the flat toe stay
         # put as the ankle continues its motion: no slide at lift-off) and settles to ROLL_ON of it
@@ -329,7 +338,8 @@ class SwingModel:
         for xy in (pts[..., :2], pts[..., :2] + full[..., None, :]):  # free and held
             ground = self.terrain.height(xy)
             low = np.minimum(low, np.min(np.where(np.isnan(ground), np.inf, pts[..., 2] - ground), axis=-1))
-        near = smoothstep((PIN_FAR - np.linalg.norm(full, axis=-1)) / (PIN_FAR - PIN_NEAR))
+        near_m, far_m = np.where(early, PIN_NEAR_LIFT, PIN_NEAR), np.where(early, PIN_FAR_LIFT, PIN_FAR)
+        near = smoothstep((far_m - np.linalg.norm(full, axis=-1)) / (far_m - near_m))
         hold = (1.0 - smoothstep((low - PIN_TOUCH) / (PIN_RELEASE - PIN_TOUCH))) * near
         t_foot, t_toe = t_foot.copy(), t_toe.copy()
         t_foot[..., :2, 3] += hold[..., None] * full
