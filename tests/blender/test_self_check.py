@@ -95,7 +95,7 @@ def test_a_walk_sliding_past_the_slip_limit_is_refused_in_the_ui_and_nothing_bak
 @pytest.mark.parametrize(
     ("settings", "said"),
     [
-        ({"double_support": 0.01}, r"Double Support = 0.01 is outside 0.08..0.4, or 0: from the speed"),
+        ({"double_support": 0.01}, r"Double Support = 0.01 is outside 0.1..0.4, or 0: from the speed"),
         ({"step_length": 1.2, "cadence": 180.0}, r"is 3.60 m/s, not a walking speed \(0.1 to 3 m/s\)"),
         ({"step_length": 0.4, "cadence": 8.4}, r"is 0.06 m/s, not a walking speed \(0.1 to 3 m/s\)"),
     ],

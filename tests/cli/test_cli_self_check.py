@@ -113,7 +113,7 @@ def test_a_walk_past_a_checks_limit_exits_1_and_writes_nothing(tmp_path, capsys,
 @pytest.mark.parametrize(
     ("settings", "said"),
     [
-        ({"double_support": 0.01}, "Double Support = 0.01 is outside 0.08..0.4, or 0: from the speed"),
+        ({"double_support": 0.01}, "Double Support = 0.01 is outside 0.1..0.4, or 0: from the speed"),
         ({"step_length": 1.2, "cadence": 180.0}, "is 3.60 m/s, not a walking speed (0.1 to 3 m/s)"),
     ],
     ids=["double-support", "too-fast"],

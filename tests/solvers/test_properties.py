@@ -8,10 +8,7 @@ and balls still (drift ≤ 1 mm) and no sole sliding while it touches (DESIGN.md
 Deterministic (derandomized), so CI sees the same cases every run; failing examples found along
 the way stay as @example regressions."""
 
-import re
-
 import numpy as np
-import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 from rigs import RIGS
@@ -97,8 +94,9 @@ cases = st.fixed_dictionaries(
         "sliders": {"swing_knee": 20.0, "knee_stance": 9.8, "pelvic_rotation": 13.9, "clearance": 0.003},
     }
 )
-# and, up a ramp with the least Double Support and Swing Knee 20°, an ankle bent to -113° (the
-# toes pointing back past the shin, 9 cm off the ramp) that baked; now refused (checks.bending)
+# and, up a ramp with Double Support 0.08 (then its least) and Swing Knee 20°, an ankle bent to
+# -113° (the toes pointing back past the shin, 9 cm off the ramp) that baked; now refused
+# (checks.bending), and Double Support starts at 0.1; here at its new least
 @example(
     {
         "length": 4.0,
@@ -106,7 +104,7 @@ cases = st.fixed_dictionaries(
         "terrain": "ramp",
         "size": 0.84,
         "speed": 1.48,
-        "sliders": {"double_support": 0.08, "swing_knee": 20.0},
+        "sliders": {"double_support": 0.1, "swing_knee": 20.0},
     }
 )
 def test_every_walk_is_sound_or_a_clear_error(rig, case):
@@ -129,25 +127,15 @@ def test_every_walk_is_sound_or_a_clear_error(rig, case):
     assert checks.stretching(motion) is None and checks.bending(motion) is None  # joints whole
 
 
-def test_lifting_off_before_stairs_slides_at_most_1_mm_or_is_refused_for_it():
+def test_lifting_off_before_stairs_slides_at_most_1_mm():
     """Found by the suite above with other seeds: the stylised rig at 2.44 m/s lifting off just
-    before stairs up (rise 0.12 m) slid its ball and toe tip 2.6 mm (its free swing pose moves the
-    ball 15 mm back in the first frame after lift-off, past swing.PIN_NEAR) and baked silently.
-    Now the walk either slides at most 1 mm or is refused naming the sliding foot, the frame and
-    the millimetres (checks.sliding)."""
+    before stairs up (rise 0.12 m) slid its ball and toe tip 2.6 mm (its free swing pose moved
+    the ball 15 mm back in the first frame after lift-off, past the 1 cm hold) and baked
+    silently. The swing now holds the lifted-off ball up to swing.PIN_NEAR_LIFT (2 cm): the walk is
+    sound (the self-check, slip included, passes) and slides at most 1 mm."""
     rig = RIGS["stylised"]()
     path, ground = route(5.0, 0.0), terrain("stairs_up", 0.0)
     motion = Engine().synthesize(WalkRequest(path, ground, rig, WalkSettings(speed=2.4375)))
+    checks.check_walk(motion, ground, first_frame=1)
     worst = max(float(c.max(initial=0.0)) for c in slip(motion.transforms, rig, ground).values())
-    try:
-        checks.check_walk(motion, ground, first_frame=1)
-    except UnwalkableError as err:
-        said = re.fullmatch(
-            r"the walk would slide the (left|right) foot ([\d.]+) mm while it touches the ground at "
-            r"\(2\.[0-6]\d, -?0\.\d\d, 0\.\d\d\), frame \d+ \([\d.]+ s in\): not baked; try a lower speed.*",
-            str(err),
-        )
-        assert said, err  # refused for its slip, before the stairs (their first riser is at 2.5 m)
-        assert worst > 0.001 and float(said[2]) == pytest.approx(worst * 1000, abs=0.05)
-        return
-    assert worst <= 0.001, f"a sole slid {worst * 1000:.2f} mm while it touched and was not refused"
+    assert worst <= 0.001, f"a sole slid {worst * 1000:.2f} mm while it touched"

@@ -43,14 +43,14 @@ def test_a_short_step_at_speed_is_refused_for_its_cadence():
         gait_parameters(3.0, 1.75, step_length=0.3)
 
 
-@pytest.mark.parametrize("value", [0.001, 0.01, 0.02, 0.45])
+@pytest.mark.parametrize("value", [0.001, 0.01, 0.02, 0.08, 0.45])
 def test_double_support_outside_its_walkable_range_is_refused_in_one_line(value):
-    with pytest.raises(WalkerError, match=rf"Double Support = {value:g} is outside 0.08..0.4"):
+    with pytest.raises(WalkerError, match=rf"Double Support = {value:g} is outside 0.1..0.4"):
         WalkSettings(double_support=value)
 
 
 @pytest.mark.parametrize("scene", ["flat", "stairs_up", "box"])
-@pytest.mark.parametrize("value", [0.08, 0.4])
+@pytest.mark.parametrize("value", [0.1, 0.4])
 def test_double_support_at_its_limits_walks_without_a_kick(rigs, scene, value):
     path, terrain = SCENES[scene]
     motion = Engine().synthesize(
