@@ -24,13 +24,18 @@ from .support import Support
 from .swing import SwingModel
 
 SWING_SOFT = 0.985  # swing legs ease into extension from this share of their reach (ik.soft_reach)
-# the last shares of a swing: over LANDING_EASE the leg's easing fades out, and over LANDING_REACH
-# the pelvis comes down if the leg could not reach its landing (no foot snap at touch-down)
+# the last shares of a swing: over LANDING_EASE the leg's easing fades out (gone by the last
+# LANDING_REACH), and over LANDING_REACH the pelvis comes down if the leg could not reach its
+# landing (no foot snap at touch-down)
 LANDING_EASE = 0.3
 LANDING_REACH = 0.1
 # and the first LIFT_REACH share: the foot just lifted off still touches (swing.PIN_TOUCH holds its
 # ball), so the pelvis comes down there too if the leg could not reach it (no slide at lift-off)
 LIFT_REACH = 0.1
+# the share of its reach a leg on (or landing on) the ground may extend to before the pelvis comes
+# down: 0.999 leaves a 5° knee, the knee at heel strike of normal gait (Schwartz et al. 2008); at
+# 0.998 (a 7.4° knee) the landing leg met the ground at 11° with the pelvis still coming down
+GROUND_REACH = 0.999
 
 
 @dataclass
@@ -168,8 +173,9 @@ def _feet(plan: Plan, stance: StanceModel, swing: SwingModel, times):
             idx = np.searchsorted(swing.first, k[flying])
             t_foot[flying], t_toe[flying] = swing.transforms(idx, times[flying])
             tau = (times[flying] - swing.t0[idx]) / (swing.t1[idx] - swing.t0[idx])
-            # easing fades in after lift-off and out again before touch-down
-            ease = smoothstep(tau / 0.2) * (1.0 - smoothstep((tau - 1.0 + LANDING_EASE) / LANDING_EASE))
+            # easing fades in after lift-off and out again before the landing reach
+            landing = (tau - 1.0 + LANDING_EASE) / (LANDING_EASE - LANDING_REACH)
+            ease = smoothstep(tau / 0.2) * (1.0 - smoothstep(landing))
             soft[flying, s_idx] = 1.0 - (1.0 - SWING_SOFT) * ease
             ground_soon[flying] = (tau >= 1.0 - LANDING_REACH) | (tau <= LIFT_REACH)
         heel_down[:, s_idx] = ground & (times <= plan.heel_off[k])
@@ -179,7 +185,7 @@ def _feet(plan: Plan, stance: StanceModel, swing: SwingModel, times):
     return feet, heel_down, ball_down, on_ground, soft
 
 
-def _reach_drop(hips, ankles, legs, fps, on_ground, margin=0.998):
+def _reach_drop(hips, ankles, legs, fps, on_ground, margin=GROUND_REACH):
     """How far (m, per frame) the pelvis must come down so the legs on (or landing on) the
     ground reach their ankles without easing (swinging legs ease instead); smoothed (a widened,
     blurred envelope that never undercuts the need) so the fix cannot pop."""

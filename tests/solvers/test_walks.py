@@ -122,10 +122,10 @@ def test_level_gait_cycle_against_the_norm(rigs, rig_name, scene):
     m, _ = walk(rigs[rig_name], scene)
     curves = N.mean_cycles(M.joint_angles(m.transforms, m.rig), m.times, m.plan)
     cmp, ev = N.compare(curves), N.key_events(curves)
-    # bounds just outside what both rigs reach (README "Quality": 5.8-11.1° at heel strike, a
-    # 17-25° loading peak, knee r 0.969-0.990 with 92-100 % within ±2 SD, ankle r 0.935-0.954
+    # bounds just outside what both rigs reach (README "Quality": 5.5-9.7° at heel strike, a
+    # 17-25° loading peak, knee r 0.968-0.990 with 92-100 % within ±2 SD, ankle r 0.935-0.956
     # with 92-100 %; the targets are 10°, 12-25°, 0.95 / 90 % and 0.85 / 85 %)
-    assert ev["knee_hs"] <= 11.5
+    assert ev["knee_hs"] <= 10.0
     assert 16.5 <= ev["knee_lr_peak"] <= 25.5
     assert ev["ankle_rocker"] <= -4.5 and ev["ankle_rocker_at"] <= 8
     assert cmp["knee"]["r"] >= 0.96 and cmp["knee"]["within"] >= 0.9
