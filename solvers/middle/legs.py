@@ -19,7 +19,7 @@ from ..shared.curves import smoothstep
 from ..shared.ik import knee_direction, leg_angles, solve_leg
 from ..shared.skeleton import SEGMENT_INDEX, SEGMENTS, SIDES
 from ..shared.transforms import about_point, apply
-from .stance import StanceModel
+from .stance import StanceModel, level_steps
 from .support import Support
 from .swing import SwingModel
 
@@ -33,9 +33,12 @@ LANDING_REACH = 0.1
 # ball), so the pelvis comes down there too if the leg could not reach it (no slide at lift-off)
 LIFT_REACH = 0.1
 # the share of its reach a leg on (or landing on) the ground may extend to before the pelvis comes
-# down: 0.999 leaves a 5° knee, the knee at heel strike of normal gait (Schwartz et al. 2008); at
-# 0.998 (a 7.4° knee) the landing leg met the ground at 11° with the pelvis still coming down
+# down: on level steps 0.999 leaves a 5° knee, the knee at heel strike of normal gait (Schwartz
+# et al. 2008; at 0.998, a 7.4° knee, the landing leg met the ground at 11° with the pelvis still
+# coming down); stairs and slopes keep 0.998 (straighter, the knee reaching down onto a lower tread
+# turned 41° in a frame)
 GROUND_REACH = 0.999
+GROUND_REACH_CLIMBING = 0.998
 
 
 @dataclass
@@ -76,9 +79,9 @@ def build_lower_body(support: Support, terrain, settings, fps: float, profile) -
     n_frames = int(np.floor(plan.end_time * fps + 1e-9)) + 1
     times = np.arange(n_frames) / fps
     T = np.zeros((n_frames, len(SEGMENTS), 4, 4))
-    feet, heel_down, ball_down, on_ground, soft = _feet(plan, swing.stance, swing, times)
+    feet, heel_down, ball_down, ground_reach, soft = _feet(plan, swing.stance, swing, times)
     ankles = np.stack([apply(feet[s][0], legs[s].ankle) for s in (0, 1)], axis=1)
-    hips, rot, slz, drop = _pelvis_frames(model, legs, ankles, fps, on_ground, T)
+    hips, rot, slz, drop = _pelvis_frames(model, legs, ankles, fps, ground_reach, T)
     hip_flex, reached, shortfall = _leg_frames(legs, swing.stance, feet, hips, ankles, rot, soft, T)
     diagnostics = {
         "valley_scores": support.valley_scores,
@@ -105,12 +108,12 @@ def build_lower_body(support: Support, terrain, settings, fps: float, profile) -
     )
 
 
-def _pelvis_frames(model, legs, ankles, fps, on_ground, T):
+def _pelvis_frames(model, legs, ankles, fps, ground_reach, T):
     """Pelvis at every frame, lowered where a planted leg would not reach; fills T's pelvis and
     returns (world hips (F, 2, 3), pelvis rotations, route coordinates, the drop)."""
     times = np.arange(len(T)) / fps
     (pos, rot), slz = model.state(times)
-    drop = _reach_drop(model.hips(pos, rot), ankles, legs, fps, on_ground)
+    drop = _reach_drop(model.hips(pos, rot), ankles, legs, fps, ground_reach)
     pos = pos.copy()
     pos[:, 2] -= drop
     T[:, SEGMENT_INDEX["pelvis"]] = about_point(rot, model.hip_center, pos)
@@ -148,15 +151,16 @@ def _leg_frames(legs, stance: StanceModel, feet, hips, ankles, rot, soft, T):
 
 
 def _feet(plan: Plan, stance: StanceModel, swing: SwingModel, times):
-    """Foot and toe transforms of both feet at every frame, contact flags, and how softly each
-    leg may extend (1 = exactly: on the ground; less in swing, see ik.soft_reach). `on_ground`
-    also marks the first LIFT_REACH and the last LANDING_REACH share of each swing: the foot
-    must be reached as it lifts off and as it lands."""
+    """Foot and toe transforms of both feet at every frame, contact flags, the share of its
+    reach each leg must be reached within (GROUND_REACH on level steps, GROUND_REACH_CLIMBING
+    elsewhere, 0 in swing), and how softly each leg may extend (1 = exactly: on the ground; less
+    in swing, see ik.soft_reach). The reach share also holds over the first LIFT_REACH and the
+    last LANDING_REACH share of each swing: the foot must be reached as it lifts off and lands."""
     F = len(times)
     feet = []
     heel_down = np.zeros((F, 2), bool)
     ball_down = np.zeros((F, 2), bool)
-    on_ground = np.zeros((F, 2), bool)
+    ground_reach = np.zeros((F, 2))
     soft = np.ones((F, 2))
     for s_idx in (0, 1):
         own = np.nonzero(plan.side == s_idx)[0]
@@ -168,6 +172,9 @@ def _feet(plan: Plan, stance: StanceModel, swing: SwingModel, times):
         t_foot, t_toe = stance.transforms(k, phi)
         flying = ~ground
         ground_soon = ground.copy()
+        # the step the leg stands on, or swings into: level ground or not
+        landed = np.where(ground, k, np.minimum(k + 2, len(plan) - 1))
+        level = level_steps(plan, np.maximum(landed - 1, 0), landed)
         if flying.any():
             # swing from footprint k (just left) towards k + 2
             idx = np.searchsorted(swing.first, k[flying])
@@ -180,21 +187,23 @@ def _feet(plan: Plan, stance: StanceModel, swing: SwingModel, times):
             ground_soon[flying] = (tau >= 1.0 - LANDING_REACH) | (tau <= LIFT_REACH)
         heel_down[:, s_idx] = ground & (times <= plan.heel_off[k])
         ball_down[:, s_idx] = ground & (times >= plan.foot_flat[k])
-        on_ground[:, s_idx] = ground_soon
+        share = np.where(level, GROUND_REACH, GROUND_REACH_CLIMBING)
+        ground_reach[:, s_idx] = np.where(ground_soon, share, 0.0)
         feet.append((t_foot, t_toe))
-    return feet, heel_down, ball_down, on_ground, soft
+    return feet, heel_down, ball_down, ground_reach, soft
 
 
-def _reach_drop(hips, ankles, legs, fps, on_ground, margin=GROUND_REACH):
+def _reach_drop(hips, ankles, legs, fps, ground_reach):
     """How far (m, per frame) the pelvis must come down so the legs on (or landing on) the
-    ground reach their ankles without easing (swinging legs ease instead); smoothed (a widened,
+    ground reach their ankles within `ground_reach` ((F, 2) shares of the reach, 0 where the leg
+    swings: it eases instead); smoothed (a widened,
     blurred envelope that never undercuts the need) so the fix cannot pop."""
     need = np.zeros(len(hips))
     for s_idx, leg in enumerate(legs):
         d = hips[:, s_idx] - ankles[:, s_idx]
-        room = (margin * leg.reach) ** 2 - np.sum(d[:, :2] ** 2, axis=1)
+        room = (ground_reach[:, s_idx] * leg.reach) ** 2 - np.sum(d[:, :2] ** 2, axis=1)
         drop = d[:, 2] - np.sqrt(np.maximum(room, 0.0))
-        need = np.maximum(need, np.where(on_ground[:, s_idx], drop, 0.0))
+        need = np.maximum(need, np.where(ground_reach[:, s_idx] > 0, drop, 0.0))
     need = np.maximum(need, 0.0)
     if not need.any():
         return need
