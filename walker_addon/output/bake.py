@@ -34,6 +34,9 @@ from . import compat, ownership, rigify, travel
 
 ROLE_TAG = "walker_role"  # the name Walker made the action under: its walk, or a cycle
 _LINEAR = 1  # Keyframe.interpolation enum value of 'LINEAR'
+# m: a bone whose pose translation stays below this is not moved (Blender's float32 bone matrices
+# leave ~1e-7 m of rounding in a rotation-only bone's basis, more or less by Blender version)
+STILL = 1e-5
 
 
 def walk_action_name(obj) -> str:
@@ -159,7 +162,7 @@ def _bake_bones(armature, motion, mapping, frame, frames, channels, overwrite, k
     quaternions = _quaternions(armature, names, basis, keyed)
     for j in keyed:
         name = names[j]
-        loc = name in moves or np.abs(basis[:, j, :3, 3]).max() > 1e-7
+        loc = name in moves or np.abs(basis[:, j, :3, 3]).max() > STILL
         _write_bone(channels, armature.pose.bones[name], basis[:, j], frames, loc, quaternions.get(name))
 
 
