@@ -66,13 +66,17 @@ def pose_bases(armature, deform: np.ndarray, sources: dict):
             source[i] = source[index[b.parent.name]]
     parent = np.array([index[b.parent.name] if b.parent else -1 for b in bones])
     parent_source = np.where(parent >= 0, source[np.maximum(parent, 0)], -1)
-    # the basis is rest⁻¹ · D_parent⁻¹ · D · rest (D_parent: identity for a root)
-    D = np.broadcast_to(np.eye(4), (len(deform), len(bones), 4, 4)).copy()
-    own, child = source >= 0, parent_source >= 0
-    D[:, own] = deform[:, source[own]]
-    D[:, child] = relative_rigid(deform[:, parent_source[child]], deform[:, source[child]])
-    basis = np.linalg.inv(rest)[None] @ D @ rest[None]
-    basis[..., :3, :3] = nearest_rotation(basis[..., :3, :3])
+    # the basis is rest⁻¹ · D_parent⁻¹ · D · rest (D_parent: identity for a root), bone by bone:
+    # each bone's frames as two large products, no (F, B, 4, 4) temporaries beside the result
+    basis = np.empty((len(deform), len(bones), 4, 4))
+    still = np.broadcast_to(np.eye(4), (len(deform), 4, 4))
+    for i, rest_i in enumerate(rest):
+        if parent_source[i] >= 0:
+            D = relative_rigid(deform[:, parent_source[i]], deform[:, source[i]])
+        else:
+            D = deform[:, source[i]] if source[i] >= 0 else still
+        basis[:, i] = sandwich(np.linalg.inv(rest_i), D, rest_i)
+        basis[:, i, :3, :3] = nearest_rotation(basis[:, i, :3, :3])
     return names, basis
 
 
