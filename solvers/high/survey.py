@@ -92,8 +92,20 @@ class Survey:
         yaw = self.path.heading(s) + sign * toe_out
         return self.fit(xy, yaw)
 
+    CHUNK = 8192  # footprints fitted at once: the temporaries of a whole route's survey
+    # (about 30 arrays of N x 21) would take hundreds of MiB on a 2000-step walk
+
     def fit(self, xy, yaw):
-        """The sole fitted at ground points `xy` (N, 2) with yaws (N,): see footprint."""
+        """The sole fitted at ground points `xy` (N, 2) with yaws (N,): see footprint. Fitted
+        CHUNK footprints at a time (each row is fitted on its own)."""
+        if len(xy) <= self.CHUNK:
+            return self._fit(xy, yaw)
+        parts = [
+            self._fit(xy[i : i + self.CHUNK], yaw[i : i + self.CHUNK]) for i in range(0, len(xy), self.CHUNK)
+        ]
+        return {key: np.concatenate([p[key] for p in parts]) for key in parts[0]}
+
+    def _fit(self, xy, yaw):
         c, sn = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
         u, v = self._local[None, :, 0], self._local[None, :, 1]
         pts = np.stack([xy[:, None, 0] + u * c - v * sn, xy[:, None, 1] + u * sn + v * c], -1)
