@@ -167,15 +167,20 @@ def _bake_bones(armature, motion, mapping, frame, frames, channels, overwrite, k
         _write_bone(channels, armature.pose.bones[name], basis[:, j], frames, loc, quaternions.get(name))
 
 
+_BATCH = 1 << 16  # rotations converted at once: a long walk's temporaries stay small
+
+
 def _quaternions(armature, names, basis, keyed) -> dict:
     """{bone: (F, 4) continuous quaternions} of the keyed bones in quaternion mode, converted
-    in one batch over bones and frames."""
+    in batches of bones (all of them at once on a walk of a few thousand frames)."""
     pose = armature.pose.bones
     quat = [j for j in keyed if pose[names[j]].rotation_mode == "QUATERNION"]
-    if not quat:
-        return {}
-    q = continuous_quaternions(quaternion_from_matrix(basis[:, quat, :3, :3]))
-    return {names[j]: q[:, i] for i, j in enumerate(quat)}
+    out, per_batch = {}, max(1, _BATCH // len(basis))
+    for k in range(0, len(quat), per_batch):
+        batch = quat[k : k + per_batch]
+        q = continuous_quaternions(quaternion_from_matrix(basis[:, batch, :3, :3]))
+        out.update({names[j]: q[:, i] for i, j in enumerate(batch)})
+    return out
 
 
 @dataclass(frozen=True)
