@@ -34,6 +34,7 @@ from . import compat, ownership, rigify, travel
 
 ROLE_TAG = "walker_role"  # the name Walker made the action under: its walk, or a cycle
 _LINEAR = 1  # Keyframe.interpolation enum value of 'LINEAR'
+_BATCH = 1 << 16  # rotations converted at once: a long walk's temporaries stay small
 
 
 def walk_action_name(obj) -> str:
@@ -66,8 +67,9 @@ def pose_bases(armature, deform: np.ndarray, sources: dict):
             source[i] = source[index[b.parent.name]]
     parent = np.array([index[b.parent.name] if b.parent else -1 for b in bones])
     parent_source = np.where(parent >= 0, source[np.maximum(parent, 0)], -1)
-    # the basis is rest⁻¹ · D_parent⁻¹ · D · rest (D_parent: identity for a root), bone by bone:
-    # each bone's frames as two large products, no (F, B, 4, 4) temporaries beside the result
+    # the basis is rest⁻¹ · D_parent⁻¹ · D · rest (D_parent: identity for a root), bone by bone
+    # as two large products; its rotation made orthonormal over batches of bones: no (F, B, 4, 4)
+    # temporaries beside the result on a long walk
     basis = np.empty((len(deform), len(bones), 4, 4))
     still = np.broadcast_to(np.eye(4), (len(deform), 4, 4))
     for i, rest_i in enumerate(rest):
@@ -76,7 +78,9 @@ def pose_bases(armature, deform: np.ndarray, sources: dict):
         else:
             D = deform[:, source[i]] if source[i] >= 0 else still
         basis[:, i] = sandwich(np.linalg.inv(rest_i), D, rest_i)
-        basis[:, i, :3, :3] = nearest_rotation(basis[:, i, :3, :3])
+    per_batch = max(1, _BATCH // max(len(deform), 1))
+    for k in range(0, len(bones), per_batch):
+        basis[:, k : k + per_batch, :3, :3] = nearest_rotation(basis[:, k : k + per_batch, :3, :3])
     return names, basis
 
 
@@ -165,9 +169,6 @@ def _bake_bones(armature, motion, mapping, frame, frames, channels, overwrite, k
         name = names[j]
         loc = name in moves or np.abs(basis[:, j, :3, 3]).max() > 1e-7
         _write_bone(channels, armature.pose.bones[name], basis[:, j], frames, loc, quaternions.get(name))
-
-
-_BATCH = 1 << 16  # rotations converted at once: a long walk's temporaries stay small
 
 
 def _quaternions(armature, names, basis, keyed) -> dict:
