@@ -120,7 +120,7 @@ class MeshTerrain(Terrain):
     rims stay sharp. `below` (optional, per query) ignores surfaces higher than it.
     """
 
-    CHUNK = 4096  # query points per pass: keeps the per-candidate arrays in cache
+    CHUNK = 16384  # query points per pass: the per-candidate arrays stay a few MiB
     MAX_CELLS = 1_000_000  # the grid coarsens rather than grow past this
     FINE, FINE_CELLS = 0.1, 100_000  # m, cells: see __init__
 
