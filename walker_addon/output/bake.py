@@ -37,6 +37,7 @@ _LINEAR = 1  # Keyframe.interpolation enum value of 'LINEAR'
 # m: a bone whose pose translation stays below this is not moved (Blender's float32 bone matrices
 # leave ~1e-7 m of rounding in a rotation-only bone's basis, more or less by Blender version)
 STILL = 1e-5
+_BATCH = 1 << 16  # rotations converted at once: a long walk's temporaries stay small
 
 
 def walk_action_name(obj) -> str:
@@ -69,13 +70,20 @@ def pose_bases(armature, deform: np.ndarray, sources: dict):
             source[i] = source[index[b.parent.name]]
     parent = np.array([index[b.parent.name] if b.parent else -1 for b in bones])
     parent_source = np.where(parent >= 0, source[np.maximum(parent, 0)], -1)
-    # the basis is rest⁻¹ · D_parent⁻¹ · D · rest (D_parent: identity for a root)
-    D = np.broadcast_to(np.eye(4), (len(deform), len(bones), 4, 4)).copy()
-    own, child = source >= 0, parent_source >= 0
-    D[:, own] = deform[:, source[own]]
-    D[:, child] = relative_rigid(deform[:, parent_source[child]], deform[:, source[child]])
-    basis = np.linalg.inv(rest)[None] @ D @ rest[None]
-    basis[..., :3, :3] = nearest_rotation(basis[..., :3, :3])
+    # the basis is rest⁻¹ · D_parent⁻¹ · D · rest (D_parent: identity for a root), bone by bone
+    # as two large products; its rotation made orthonormal over batches of bones: no (F, B, 4, 4)
+    # temporaries beside the result on a long walk
+    basis = np.empty((len(deform), len(bones), 4, 4))
+    still = np.broadcast_to(np.eye(4), (len(deform), 4, 4))
+    for i, rest_i in enumerate(rest):
+        if parent_source[i] >= 0:
+            D = relative_rigid(deform[:, parent_source[i]], deform[:, source[i]])
+        else:
+            D = deform[:, source[i]] if source[i] >= 0 else still
+        basis[:, i] = sandwich(np.linalg.inv(rest_i), D, rest_i)
+    per_batch = max(1, _BATCH // max(len(deform), 1))
+    for k in range(0, len(bones), per_batch):
+        basis[:, k : k + per_batch, :3, :3] = nearest_rotation(basis[:, k : k + per_batch, :3, :3])
     return names, basis
 
 
@@ -168,13 +176,15 @@ def _bake_bones(armature, motion, mapping, frame, frames, channels, overwrite, k
 
 def _quaternions(armature, names, basis, keyed) -> dict:
     """{bone: (F, 4) continuous quaternions} of the keyed bones in quaternion mode, converted
-    in one batch over bones and frames."""
+    in batches of bones (all of them at once on a walk of a few thousand frames)."""
     pose = armature.pose.bones
     quat = [j for j in keyed if pose[names[j]].rotation_mode == "QUATERNION"]
-    if not quat:
-        return {}
-    q = continuous_quaternions(quaternion_from_matrix(basis[:, quat, :3, :3]))
-    return {names[j]: q[:, i] for i, j in enumerate(quat)}
+    out, per_batch = {}, max(1, _BATCH // len(basis))
+    for k in range(0, len(quat), per_batch):
+        batch = quat[k : k + per_batch]
+        q = continuous_quaternions(quaternion_from_matrix(basis[:, batch, :3, :3]))
+        out.update({names[j]: q[:, i] for i, j in enumerate(batch)})
+    return out
 
 
 @dataclass(frozen=True)
