@@ -40,6 +40,8 @@ class Cycle:
     speed: float
     strides: int
     travel: np.ndarray  # (3,) world displacement over one cycle, taken off the body
+    walked: Motion  # the walk's frames the cycle is cut from, travelling: for the self-check
+    ground: Flat  # the floor it walked on
 
     @property
     def frames(self) -> int:
@@ -75,7 +77,8 @@ def make_cycle(
     start = np.asarray(start, float)
     length = (2 * strides + _LEAD + _TAIL) * gait.step_length
     path = Path(np.array([start, start + length * forward]))
-    walk = Engine().synthesize(WalkRequest(path, Flat(float(start[2])), rig, settings, fps=fps))
+    ground = Flat(float(start[2]))
+    walk = Engine().synthesize(WalkRequest(path, ground, rig, settings, fps=fps))
     first = _first_frame(walk, 2 * strides, fps)
     N = round(2 * strides * gait.step_duration * fps)
     cut = slice(first, first + N + 1)
@@ -99,7 +102,8 @@ def make_cycle(
     )
     if keep_travel:
         motion.root = rigid(np.broadcast_to(np.eye(3), (N + 1, 3, 3)), so_far)
-    return Cycle(motion, gait.speed, strides, travel)
+    walked = dataclasses.replace(motion, transforms=walk.transforms[cut], diagnostics={}, root=None)
+    return Cycle(motion, gait.speed, strides, travel, walked, ground)
 
 
 def _first_frame(walk: Motion, steps: int, fps: float) -> int:

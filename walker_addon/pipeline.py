@@ -361,6 +361,7 @@ def generate_cycle(
     )
     first = settings.frame_start
     check_frames(first, made.frames)
+    checks.check_walk(made.walked, made.ground, first)  # the cycle's frames as walked, before the cut
     rig_state.mute_overrides(obj, overrides)
     action = bake.bake_motion(
         obj,

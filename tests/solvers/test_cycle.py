@@ -104,3 +104,26 @@ def test_closing_the_loop_spreads_what_is_left_evenly():
     assert np.abs(closed[0] - T[0]).max() <= 1e-12
     middle = relative_rigid(T[N // 2], closed[N // 2])
     assert abs(rotation_angle(middle[:, :3, :3]).max() - 0.005) <= 1e-6  # half of the residual turn
+
+
+@pytest.mark.parametrize("speed", SPEEDS)
+def test_the_self_check_sees_the_cycle_as_walked(rig, speed):
+    """The pipeline checks `walked` (the cycle's frames in the travelling walk) before baking:
+    it is the cycle frame for frame plus the travel, its feet planted; the in-place cycle itself
+    slides its feet back by design, so it cannot be checked for slip."""
+    from walker.solvers.quality import checks
+    from walker.solvers.quality.metrics import slip
+
+    cycle = make_cycle(rig, WalkSettings(speed=speed), FPS, 1)
+    walked = cycle.walked
+    assert walked.frames == cycle.motion.frames
+    assert np.array_equal(walked.times, cycle.motion.times)
+    pelvis = SEGMENTS.index("pelvis")
+    hips = apply(walked.transforms[:, pelvis], rig.head_of("pelvis"))
+    assert np.linalg.norm((hips[-1] - hips[0])[:2] - cycle.travel[:2]) <= 1e-3
+    checks.check_walk(walked, cycle.ground, first_frame=1)  # sound: no located error
+
+    def worst(T):
+        return max(float(c.max(initial=0.0)) for c in slip(T, rig, cycle.ground).values())
+
+    assert worst(walked.transforms) <= checks.SLIP < 0.1 < worst(cycle.motion.transforms)

@@ -81,3 +81,24 @@ def test_a_root_motion_cycle_moves_the_root_and_loops_the_body(bpy_empty):
     assert np.linalg.norm(root[1] - root[0]) == pytest.approx(np.linalg.norm(made.travel), abs=1e-4)
     body = [heads(arm, f) - heads(arm, f)[0] for f in (first, last)]  # relative to the root
     assert np.abs(body[1] - body[0]).max() <= 1e-4
+
+
+def test_make_cycle_checks_itself_before_baking(bpy_empty, monkeypatch):
+    """A cycle is refused like a walk (solvers/quality/checks.py): with the slip limit below the
+    fraction of a millimetre Walker Human's sound cycle slides, Make Cycle says where and when and
+    bakes nothing; the walk it played stays on; at the real limit the same cycle bakes."""
+    checks = blender_setup.walker_module("solvers.quality.checks")
+    scenes.floor()
+    arm = scenes.walker_human()
+    arm.walker.path = scenes.route([(0, 0, 0), (3, 0, 0)])
+    bpy.context.view_layer.objects.active = arm
+    assert bpy.ops.walker.generate(replace_action=True) == {"FINISHED"}, arm.walker.status
+    walk, actions = arm.animation_data.action, set(bpy.data.actions)
+    monkeypatch.setattr(checks, "SLIP", 1e-6)
+    with pytest.raises(RuntimeError, match=r"the walk would slide the (left|right) foot .* frame \d+ "):
+        bpy.ops.walker.make_cycle()
+    assert arm.walker.status_error and "not baked" in arm.walker.status
+    assert arm.animation_data.action == walk and set(bpy.data.actions) == actions
+    monkeypatch.undo()
+    assert bpy.ops.walker.make_cycle() == {"FINISHED"}, arm.walker.status
+    assert arm.animation_data.action.name == f"{arm.name}Cycle{arm.walker.cycle_speed:.2f}"
