@@ -225,14 +225,9 @@ def _support_height(plan, stance, rig, legs, dets, keys, idx, leg_side, foot, kn
     t = keys.t[idx]
     xy = path.to_world_xy(keys.s[idx], keys.lat[idx])
     rot = body_rotation(path.heading(keys.s[idx]) + dets.yaw_offset(t), 0.0, dets.roll(t))
-    hip_offsets = rig.hip_offsets
-    z = np.empty(len(idx))
-    for j in range(len(idx)):
-        leg = legs[leg_side[j]]
-        offset = rot[j] @ hip_offsets[leg_side[j]]
-        ankle = stance.ankle(np.array([foot[j]]), np.zeros(1))[0]
-        d = float(knee_hip_distance(leg, knee_flexion))
-        horiz = np.linalg.norm(xy[j] + offset[:2] - ankle[:2])
-        hip_z = ankle[2] + np.sqrt(max(d * d - horiz * horiz, (0.5 * d) ** 2))
-        z[j] = hip_z - offset[2]
-    return z
+    offset = np.einsum("...ij,...j->...i", rot, rig.hip_offsets[leg_side])
+    ankle = stance.ankle(foot, np.zeros(len(idx)))
+    d = np.array([float(knee_hip_distance(leg, knee_flexion)) for leg in legs])[leg_side]
+    horiz = np.linalg.norm(xy + offset[:, :2] - ankle[:, :2], axis=-1)
+    hip_z = ankle[:, 2] + np.sqrt(np.maximum(d * d - horiz * horiz, (0.5 * d) ** 2))
+    return hip_z - offset[:, 2]

@@ -200,8 +200,19 @@ class StanceModel:
         return self._planes[k]
 
     def _rest(self, k, name):
-        side = self.plan.side[np.asarray(k)]
-        return np.where(side[..., None] == 0, getattr(self.feet[0], name), getattr(self.feet[1], name))
+        """Rest point `name` of footprint(s) k's foot (origin, heel, mtp, ankle; arm: the ankle
+        from the heel and from the ball joint; pivot: those from the origin), from per-footprint
+        tables made once."""
+        tables = getattr(self, "_tables", None)
+        if tables is None or len(tables["origin"]) != len(self.plan):
+            left = (self.plan.side == 0)[:, None]
+            names = ("origin", "heel", "mtp", "ankle")
+            tables = {n: np.where(left, getattr(self.feet[0], n), getattr(self.feet[1], n)) for n in names}
+            pivots = np.stack([tables["heel"], tables["mtp"]], 1)
+            tables["arm"] = tables["ankle"][:, None] - pivots
+            tables["pivot"] = pivots - tables["origin"][:, None]
+            self._tables = tables
+        return tables[name][np.asarray(k)]
 
     def transforms(self, k, phi):
         """(T_foot, T_toe) rest -> world for footprint(s) k with foot angle(s) φ: the foot is the
@@ -223,14 +234,13 @@ class StanceModel:
     def ankle(self, k, phi):
         """World ankle of footprint(s) k at foot angle(s) φ, k broadcasting with φ (the
         transforms' hot path)."""
-        k = np.asarray(k)
-        phi = np.asarray(phi, float)
-        origin_rest, heel, mtp, ankle = (self._rest(k, n) for n in ("origin", "heel", "mtp", "ankle"))
-        pivot = np.where((phi >= 0)[..., None], heel, mtp)
-        r = ankle - pivot
+        k, phi = np.asarray(k), np.asarray(phi, float)
+        arm, pivot = self._rest(k, "arm"), self._rest(k, "pivot")  # gathered at k's own shape
+        about_ball = (phi < 0)[..., None]  # pivot: heel (φ >= 0) or ball joint
+        r = np.where(about_ball, arm[..., 1, :], arm[..., 0, :])
         c, s = np.cos(phi), np.sin(phi)  # rot_x(-φ) applied to r
         pitched = np.stack([r[..., 0], c * r[..., 1] + s * r[..., 2], -s * r[..., 1] + c * r[..., 2]], -1)
-        local = pivot - origin_rest + pitched
+        local = np.where(about_ball, pivot[..., 1, :], pivot[..., 0, :]) + pitched
         return self.plan.position[k] + (self.plane_rotation(k) @ local[..., None])[..., 0]
 
     # --- contact events driven by reach ------------------------------------------------------
