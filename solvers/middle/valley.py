@@ -20,9 +20,16 @@ from dataclasses import dataclass, fields, replace
 import numpy as np
 
 from ..low.determinants import MDS
-from ..shared.ik import body_axes, knee_direction, knee_hip_distance, leg_angles_axes, legs_by_side, two_bone
+from ..shared.ik import (
+    body_axes,
+    knee_direction,
+    knee_hip_distance,
+    leg_angles_axes,
+    legs_by_side,
+    two_bone_parts,
+)
 from ..shared.skeleton import RigGeometry
-from ..shared.transforms import apply, norm
+from ..shared.transforms import apply
 from .pelvis import PelvisModel
 from .stance import StanceModel, level_steps
 
@@ -39,6 +46,10 @@ SHALLOW_CAP = 0.9
 REFERENCE_KNEE = np.radians(5.0)  # the support knee at the summits A is measured from
 SPAN = 0.15  # and this share of the step either side of the profile's mid double support
 SAMPLES = 12  # IK evaluations per support-leg portion
+# valleys scored at a time: with 25 candidates 38400 IK samples, arrays of 300 kB that stay in
+# the processor's cache (all 102 of bench's course at once took 1.35x as long) and bound a long
+# walk's memory
+BATCH = 64
 REACH_SLACK = 0.01  # share of the leg a candidate may overreach (the final reach check lowers it)
 REACH_PENALTY = 1e7
 SEARCH_SOFT = 0.97  # share of the reach from which the search's IK eases into extension
@@ -154,25 +165,29 @@ def _area(model: PelvisModel, rig: RigGeometry, legs, mds, trail, lead, summit_k
 
 def valley_scores(model: PelvisModel, vp: ValleyProblem, legs, weights, cand_s, cand_z):
     """Eq. 3 for candidate valleys (n, C) of every step: weighted sum over both support-leg
-    portions of the squared angular accelerations of hip, knee and ankle. inf if unreachable."""
+    portions of the squared angular accelerations of hip, knee and ankle. inf if unreachable.
+    Steps go BATCH at a time, so a long walk's temporaries stay a few megabytes each."""
+    n = len(vp.steps)
+    if n <= BATCH:
+        return _scores(model, vp, legs, weights, cand_s, cand_z)
+    parts = [slice(a, a + BATCH) for a in range(0, n, BATCH)]
+    return np.concatenate([_scores(model, vp.subset(p), legs, weights, cand_s[p], cand_z[p]) for p in parts])
+
+
+def _scores(model: PelvisModel, vp: ValleyProblem, legs, weights, cand_s, cand_z):
+    """valley_scores of one batch of steps, computed per component."""
     w = vp.weight[:, None]  # (n, 1, 2, M); candidates go on axis 1
     s = vp.base[:, None, ..., 0] + w * (cand_s - vp.nominal[:, 0:1])[:, :, None, None]
     z = vp.base[:, None, ..., 2] + w * (cand_z - vp.nominal[:, 1:2])[:, :, None, None]
-    xy = model.plan.path.to_world_xy(s, np.broadcast_to(vp.base[:, None, ..., 1], s.shape))
-    hip = np.concatenate([xy, z[..., None]], axis=-1) + vp.hip_offset[:, None]
-    ankle = np.broadcast_to(vp.ankle[:, None], hip.shape)
+    x, y = model.plan.path.to_world(s, vp.base[:, None, ..., 1])
+    off = vp.hip_offset[:, None]
+    hip = [x + off[..., 0], y + off[..., 1], z + off[..., 2]]
+    ankle = [vp.ankle[:, None, ..., i] for i in range(3)]
     leg = legs_by_side(legs, vp.leg_side[:, None, :, None])
     # soft IK: near full extension the knee eases instead of locking, so the score varies
     # smoothly with the candidate (a locked knee makes eq. 3 jump between neighbouring cells)
-    knee = two_bone(
-        leg.thigh,
-        leg.shin,
-        leg.reach,
-        hip,
-        ankle,
-        np.broadcast_to(vp.knee_dir[:, None], hip.shape),
-        SEARCH_SOFT,
-    )[0]
+    forward = [vp.knee_dir[:, None, ..., i] for i in range(3)]
+    knee = two_bone_parts(leg.thigh, leg.shin, leg.reach, hip, ankle, forward, SEARCH_SOFT)[0]
     angles = leg_angles_axes(
         leg, hip, knee, ankle, *(a[:, None] for a in vp.pelvis_axes), *(a[:, None] for a in vp.foot_axes)
     )
@@ -183,7 +198,8 @@ def valley_scores(model: PelvisModel, vp: ValleyProblem, legs, weights, cand_s, 
         score = score + wgt * np.sum(acc**2 * h, axis=-1)  # (n, C, 2)
     # out of reach: beyond the slack the final reach check absorbs, the candidate drops;
     # within it, a steep penalty keeps the search in the reachable part of A
-    excess = np.max(norm(hip - ankle) / leg.reach, axis=-1) - 1.0
+    apart = [hip[i] - ankle[i] for i in range(3)]
+    excess = np.max(np.sqrt(apart[0] ** 2 + apart[1] ** 2 + apart[2] ** 2) / leg.reach, axis=-1) - 1.0
     score = score + REACH_PENALTY * np.maximum(excess, 0.0) ** 2
     total = np.where(excess > REACH_SLACK, np.inf, score).sum(axis=2)
     return total + LANDING_PENALTY * vp.level[:, None] * _landing_excess(angles[1][:, :, 1])

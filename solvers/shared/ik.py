@@ -109,29 +109,43 @@ def knee_position(leg: LegRest, hip, ankle, forward, soft=1.0):
 
 def two_bone(a, b, reach, hip, ankle, forward, soft=1.0):
     """knee_position with the thigh, shin and reach given (scalars or arrays broadcasting with
-    the targets' leading axes). Computed per component (x, y, z arrays): numpy broadcasts over
-    a last axis of 3 slowly, and the valley search calls this on every candidate sample."""
+    the targets' leading axes)."""
+    hip, ankle, forward = (_parts(x) for x in (hip, ankle, forward))
+    knee, u, w, dc, reached = two_bone_parts(a, b, reach, hip, ankle, forward, soft)
+    hinge = np.stack([u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]], -1)
+    return np.stack(knee, axis=-1), hinge, np.stack(u, axis=-1), dc, reached
+
+
+def two_bone_parts(a, b, reach, hip, ankle, forward, soft=1.0):
+    """two_bone on components (lists [x, y, z] of arrays; numpy broadcasts over a last axis of 3
+    slowly, and the valley search calls this on every candidate sample): the knee's components,
+    the unit hip-ankle direction u and the unit w across it towards `forward`, the distance the
+    leg takes and whether the ankle is reached exactly."""
     a, b, reach = (np.asarray(x, float) for x in (a, b, reach))
-    hip, ankle, forward = (np.asarray(x, float) for x in (hip, ankle, forward))
-    v = [ankle[..., i] - hip[..., i] for i in range(3)]
+    v = [ankle[i] - hip[i] for i in range(3)]
     d = np.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
     d_leg = soft_reach(d, reach, np.asarray(soft, float))
     reached = d_leg >= d - 1e-9
     dc = np.clip(d_leg, np.abs(a - b) + 1e-6, reach)
     inv = np.maximum(d, 1e-9)
     u = [c / inv for c in v]
-    f = [forward[..., i] for i in range(3)]
+    f = forward
     along = f[0] * u[0] + f[1] * u[1] + f[2] * u[2]
     w = [f[i] - along * u[i] for i in range(3)]  # towards forward, across hip-ankle
     length = np.maximum(np.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]), 1e-12)
     w = [c / length for c in w]
     cos_b = np.clip((a * a + dc * dc - b * b) / (2 * a * dc), -1.0, 1.0)
     sin_b = np.sqrt(1 - cos_b**2)
-    knee = np.stack([hip[..., i] + a * (cos_b * u[i] + sin_b * w[i]) for i in range(3)], axis=-1)
-    hinge = np.stack(
-        [u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]], axis=-1
-    )
-    return knee, hinge, np.stack(u, axis=-1), dc, reached
+    knee = [hip[i] + a * (cos_b * u[i] + sin_b * w[i]) for i in range(3)]
+    return knee, u, w, dc, reached
+
+
+def _parts(x):
+    """Components [x, y, z] of vectors (..., 3); a list of components as it is."""
+    if isinstance(x, list):
+        return x
+    x = np.asarray(x, float)
+    return [x[..., i] for i in range(3)]
 
 
 def solve_leg(leg: LegRest, hip, ankle, forward, soft=1.0):
@@ -170,10 +184,11 @@ def body_axes(rotation):
 
 def leg_angles_axes(leg, hip, knee, ankle, pelvis_fwd, pelvis_up, foot_fwd, foot_up):
     """leg_angles with the pelvis' and the foot's forward and up axes given (hot path: per
-    component, as two_bone); `leg` needs only knee_rest and ankle_rest (scalars or arrays)."""
-    hip, knee, ankle = (np.asarray(x, float) for x in (hip, knee, ankle))
-    thigh = _unit([knee[..., i] - hip[..., i] for i in range(3)])
-    shank = _unit([ankle[..., i] - knee[..., i] for i in range(3)])
+    component, as two_bone; hip, knee and ankle as vectors or as two_bone_parts' component
+    lists); `leg` needs only knee_rest and ankle_rest (scalars or arrays)."""
+    hip, knee, ankle = (_parts(x) for x in (hip, knee, ankle))
+    thigh = _unit([knee[i] - hip[i] for i in range(3)])
+    shank = _unit([ankle[i] - knee[i] for i in range(3)])
     hip_flex = np.arctan2(_dot(thigh, pelvis_fwd), -_dot(thigh, pelvis_up))
     knee_flex = np.arccos(np.clip(_dot(thigh, shank), -1.0, 1.0)) - leg.knee_rest
     ankle_dorsi = np.arctan2(-_dot(shank, foot_fwd), -_dot(shank, foot_up)) - leg.ankle_rest

@@ -111,8 +111,12 @@ class Path:
         return np.stack([-t[..., 1], t[..., 0]], -1)
 
     def to_world_xy(self, s, lateral):
-        """Point `lateral` metres to the left of the route at distance `s` (one table lookup
-        for point and tangent: the valley search calls this on every candidate)."""
+        """Point `lateral` metres to the left of the route at distance `s`."""
+        return np.stack(self.to_world(s, lateral), axis=-1)
+
+    def to_world(self, s, lateral):
+        """to_world_xy as its (x, y) components (one table lookup for point and tangent: the
+        valley search calls this on every candidate)."""
         if self._point_tangent is None:
             self._point_tangent = np.concatenate([self.xy, self._tangent], axis=1).T.copy()
         if isinstance(s, (float, int)):
@@ -120,7 +124,7 @@ class Path:
         else:
             x, y, tx, ty = self._blend(self._point_tangent, s)
         k = np.asarray(lateral, float) / np.sqrt(tx * tx + ty * ty)
-        return np.stack([x - k * ty, y + k * tx], axis=-1)
+        return x - k * ty, y + k * tx
 
     def distance(self, xy):
         """Horizontal distance from each point (..., 2) to the route polyline."""
