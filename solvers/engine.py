@@ -70,8 +70,9 @@ def _support(req: WalkRequest, plan, profiles, _last):
     return build_support(plan, req.rig, req.settings, profiles["pelvis"])
 
 
-def _swing(req: WalkRequest, support, profiles, _last):
-    return build_lower_body(support, req.terrain, req.settings, req.fps, profiles["swing"])
+def _swing(req: WalkRequest, support, profiles, last):
+    """The swing feet and legs; a clearance change re-fits the swings on the last fit's rows."""
+    return build_lower_body(support, req.terrain, req.settings, req.fps, profiles["swing"], last)
 
 
 def _upper(req: WalkRequest, lower, _profiles, _last) -> Motion:

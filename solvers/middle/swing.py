@@ -128,6 +128,19 @@ class SwingLP:
     low_basis: np.ndarray  # (S, Q) ... and with the low point's
 
 
+@dataclass
+class SwingRows:
+    """What the swings' linear programme holds that the clearance margin does not change (the
+    sole clearance at the unraised level, the reach and fold bounds, the height bases): a
+    clearance change re-fits the swings with these kept."""
+
+    clearance: np.ndarray  # (S, Q, 4)
+    reach_b: np.ndarray  # (S, Q)
+    fold_b: np.ndarray  # (S, Q)
+    g_fold: np.ndarray  # (S, Q)
+    g_low: np.ndarray  # (S, Q)
+
+
 def _closing_speed(side, hip_at, a3, v3, t1, eps=1e-3):
     """(S, 3) velocity to add to the ankle's arrival so the hip, still closing in on the landing
     ankle, stays within the leg's reach just before heel strike: the ankle comes in along the
@@ -183,6 +196,7 @@ class SwingModel:
     mtp: np.ndarray  # (S, 2) toe bend at lift-off and its rate in τ
     clearance: np.ndarray  # (S,) least sole clearance over the swing's middle (diagnostic)
     terrain: object = None  # the ground the soles are held on near contact (see _pinned)
+    rows: SwingRows | None = None  # the fit's margin-free rows (see constraints)
 
     @classmethod
     def build(
@@ -194,9 +208,11 @@ class SwingModel:
         margin: float,
         fold_knee: float,
         profile: Profile | None = None,
+        rows: SwingRows | None = None,
     ) -> SwingModel:
         """`hip_at(side, t)` gives world hip positions of one leg at times t; `fold_knee` is the
-        knee flexion (radians) the leg folds to early in the swing.
+        knee flexion (radians) the leg folds to early in the swing; `rows`, a last fit's on the
+        same stance, hips, terrain, profile and fold, spare their computation.
 
         The model's `stance` is `stance` with no heel rocker where the foot steps down past an
         edge (stair nosing, box rim) just behind its heel: a toe-up landing would swing the heel
@@ -232,7 +248,7 @@ class SwingModel:
             np.zeros(S),
             terrain,
         )
-        model._fit(legs, hip_at, terrain, margin, fold_knee)
+        model._fit(legs, hip_at, terrain, margin, fold_knee, rows)
         return model
 
     # --- the curve ---------------------------------------------------------------------------
@@ -388,12 +404,13 @@ class SwingModel:
             highest = np.fmax(highest, np.where(np.isnan(z), -np.inf, z))
         return np.where(np.isfinite(highest), highest, np.nan)
 
-    def _fit(self, legs, hip_at, terrain, margin, fold_knee):
+    def _fit(self, legs, hip_at, terrain, margin, fold_knee, rows=None):
         """Raise the in-between points as little as collision, reach and the fold allow (the
         module docstring): one small linear programme per swing, all swings at once."""
         if len(self.first) == 0:
             return
-        lp = self.constraints(legs, hip_at, terrain, margin, fold_knee)
+        self.rows = rows or self.margin_free_rows(legs, hip_at, terrain, fold_knee)
+        lp = self.constraints(legs, hip_at, terrain, margin, fold_knee, self.rows)
         dx, dy = least_cost(lp.bounds, lp.g_fold, lp.g_low, lp.w_fold, lp.w_low, RAISE_RANGE, RAISE_RANGE)
         level = self.heights[:, 0].copy()
         self.heights = np.column_stack([level + dx, level + dy])
@@ -402,10 +419,8 @@ class SwingModel:
         final = lp.clearance + (dx[:, None] * lp.fold_basis + dy[:, None] * lp.low_basis)[:, :, None]
         self.clearance = final[:, mid].min(axis=(1, 2))
 
-    def constraints(self, legs, hip_at, terrain, margin, fold_knee) -> SwingLP:
-        """The linear programme of every swing, for the in-between heights both at the higher
-        end's level: raise (x, y) so that g_fold·x + g_low·y >= bounds, at the least cost
-        w_fold·x + w_low·y (the total heel and toe height over the samples)."""
+    def margin_free_rows(self, legs, hip_at, terrain, fold_knee) -> SwingRows:
+        """The linear programme's rows that do not depend on the clearance margin."""
         S = len(self.first)
         tau = np.linspace(0.0, 1.0, SAMPLES)
         i = np.repeat(np.arange(S)[:, None], SAMPLES, axis=1)
@@ -413,11 +428,18 @@ class SwingModel:
         _, g_fold, g_low = self._height_basis(i, taus)
         # sole points with both in-between heights at `level`; each rises one-for-one with the ankle
         ankle, r_foot, r_toe = self._pose(i, taus)
-        clearance, clear_b = self._clearance_rows(
-            terrain, margin, tau, *self._attach(i, ankle, r_foot, r_toe)
-        )
+        clearance = self._clearance(terrain, *self._attach(i, ankle, r_foot, r_toe))
         reach_b, fold_b = self._reach_rows(legs, hip_at, fold_knee, tau, ankle)
-        B = np.concatenate([clear_b, reach_b, fold_b], axis=1)
+        return SwingRows(clearance, reach_b, fold_b, g_fold, g_low)
+
+    def constraints(self, legs, hip_at, terrain, margin, fold_knee, rows=None) -> SwingLP:
+        """The linear programme of every swing, for the in-between heights both at the higher
+        end's level: raise (x, y) so that g_fold·x + g_low·y >= bounds, at the least cost
+        w_fold·x + w_low·y (the total heel and toe height over the samples)."""
+        r = rows or self.margin_free_rows(legs, hip_at, terrain, fold_knee)
+        g_fold, g_low = r.g_fold, r.g_low
+        clear_b = self._clearance_bounds(margin, np.linspace(0.0, 1.0, SAMPLES), r.clearance)
+        B = np.concatenate([clear_b, r.reach_b, r.fold_b], axis=1)
         GF = np.concatenate([np.repeat(g_fold, 4, axis=1), g_fold, g_fold], axis=1)
         GL = np.concatenate([np.repeat(g_low, 4, axis=1), g_low, g_low], axis=1)
         # right at the contacts the in-between points barely move the foot: constraints there
@@ -430,20 +452,23 @@ class SwingModel:
             GL[:, live],
             2 * g_fold.sum(axis=1),
             2 * g_low.sum(axis=1),
-            clearance,
+            r.clearance,
             g_fold,
             g_low,
         )
 
-    def _clearance_rows(self, terrain, margin, tau, t_foot, t_toe):
+    def _clearance(self, terrain, t_foot, t_toe):
         """Clearance (S, Q, 4) of heel, ball, toe and mid-sole over the swept ground at every
-        sample, and the bounds (S, Q·4) the raise must meet: the margin in flight (ramped in
-        after lift-off and out before heel strike), no penetration at the contacts."""
-        S = len(self.first)
+        sample."""
         side = self.stance.plan.side[self.first]
         pts = self.sole_points(t_foot, t_toe, side[:, None] * np.ones(SAMPLES, int))  # (S, Q, 4, 3)
         ground = self._swept_ground(terrain, pts)
-        clearance = pts[..., 2] - np.where(np.isnan(ground), -np.inf, ground)
+        return pts[..., 2] - np.where(np.isnan(ground), -np.inf, ground)
+
+    @staticmethod
+    def _clearance_bounds(margin, tau, clearance):
+        """The bounds (S, Q·4) the raise must meet: the margin in flight (ramped in after
+        lift-off and out before heel strike), no penetration at the contacts."""
         need = margin * (
             smoothstep((tau - LIFT_RAMP[0]) / (LIFT_RAMP[1] - LIFT_RAMP[0]))
             * smoothstep((LAND_RAMP[1] - tau) / (LAND_RAMP[1] - LAND_RAMP[0]))
@@ -451,8 +476,8 @@ class SwingModel:
         flight = (tau > FLIGHT[0]) & (tau < FLIGHT[1])
         inner = (tau > 0.0) & (tau < 1.0)
         need = np.where(flight, need, -CONTACT_TOLERANCE)
-        bounds = np.where(inner[None, :, None], need[None, :, None] - clearance, -np.inf).reshape(S, -1)
-        return clearance, bounds
+        bounds = np.where(inner[None, :, None], need[None, :, None] - clearance, -np.inf)
+        return bounds.reshape(len(clearance), -1)
 
     def _reach_rows(self, legs, hip_at, fold_knee, tau, ankle):
         """Bounds (S, Q) on the raise for the hip to reach the ankle all along the flight, and
