@@ -383,6 +383,7 @@ def test_export_walk_is_in_file_export_and_in_the_walker_panel(bpy_empty):
     assert drawn == [ids.EXPORT_WALK]
 
 
+CRASH_RETRIES = 2  # Blender 4.2 glTF importer aborts (a Blender bug), not the export under test
 RIGIFY_ROUND_TRIP = """
 import os, sys
 sys.path[:0] = {paths!r}
@@ -424,14 +425,19 @@ def test_the_generated_rigify_rig_exports_its_deform_skeleton(ext, tmp_path):
     """The rig Rigify generates (706 bones, most of them controls and mechanism): FBX and glTF
     carry its DEF- bones and the bones they hang from, BVH its mapped skeleton; each reads back
     within 1 mm. In a process of its own: after a long session of other tests, Blender 4.2's
-    glTF exporter and importer crash on this rig (a Blender bug; alone they never do)."""
+    glTF exporter and importer crash on this rig (a Blender bug). Alone, its importer still
+    aborts now and then after the export has finished ("double free or corruption", SIGABRT):
+    a run killed by a signal is run again, at most CRASH_RETRIES times; a failed check is not."""
     here = os.path.dirname(os.path.abspath(__file__))
     paths = [os.path.dirname(os.path.dirname(here)), os.path.dirname(here)]
     script = RIGIFY_ROUND_TRIP.format(paths=paths, turn=TURN, ext=ext, folder=str(tmp_path))
     env = dict(os.environ, BLENDER_USER_RESOURCES=str(tmp_path / "user"))
-    done = subprocess.run(
-        [sys.executable, "-c", script], capture_output=True, text=True, timeout=600, env=env
-    )
+    for _ in range(1 + CRASH_RETRIES):
+        done = subprocess.run(
+            [sys.executable, "-c", script], capture_output=True, text=True, timeout=600, env=env
+        )
+        if done.returncode >= 0:  # finished, or failed a check: either way, this is the answer
+            break
     lines = [line for line in done.stdout.splitlines() if line.startswith("WORST ")]
     assert done.returncode == 0 and lines, done.stderr[-2000:]
     assert float(lines[0].split()[1]) <= TOLERANCE
