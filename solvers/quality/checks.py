@@ -36,6 +36,7 @@ from ..shared.transforms import apply, normalize
 from .metrics import contact_slips, joint_angles, sole_tracks
 
 SINK = 0.002  # m a sole point may be below the terrain
+SOLE = ("heel", "ball", "toe", "mid")  # the sole points checked (metrics.sole_tracks)
 SLIP = 0.001  # m a touching foot may slide over one contact
 TOUCH = 0.002  # m: a sole point within this of the ground touches it (metrics.slip's default)
 JUMP = 0.5  # m a body point may move between two frames
@@ -65,28 +66,34 @@ class Violation:
         )
 
 
-def sinking(motion: Motion, terrain, limit: float = SINK) -> Violation | None:
-    """The deepest sole point below the terrain, if deeper than `limit`."""
-    worst = None
-    for side, points in sole_tracks(motion.transforms, motion.rig).items():
-        for name, p in points.items():
-            ground = terrain.height(p[:, :2])
-            depth = np.where(np.isfinite(ground), ground - p[:, 2], 0.0)
-            f = int(np.argmax(depth))
-            if depth[f] > limit and (worst is None or depth[f] > worst[0]):
-                what = f"sink the {_side_word(side)} {name} {depth[f] * 1000:.0f} mm into the ground"
-                worst = (depth[f], Violation(what, f, tuple(p[f])))
-    return None if worst is None else worst[1]
-
-
-def sliding(motion: Motion, terrain, limit: float | None = None) -> Violation | None:
-    """The contact that slides the most (DESIGN.md's slip, `metrics.contact_slips`), if over
-    `limit` (default SLIP): located at the frame by which it has slid more than `limit`, at that
-    foot's ball."""
-    limit = SLIP if limit is None else limit
+def soles(motion: Motion, terrain) -> tuple[np.ndarray, np.ndarray]:
+    """(F, 2, 4, 3) each side's sole points (SOLE order) and (F, 2, 4) the terrain's height under
+    each: read once for `sinking` and `sliding`."""
     tracks = sole_tracks(motion.transforms, motion.rig)
-    pts = np.stack([np.stack([tracks[s][n] for n in ("heel", "ball", "toe")], axis=1) for s in SIDES], axis=1)
-    ground = terrain.height(pts[..., :2])
+    pts = np.stack([np.stack([tracks[s][n] for n in SOLE], axis=1) for s in SIDES], axis=1)
+    return pts, terrain.height(pts[..., :2])
+
+
+def sinking(motion: Motion, terrain, limit: float = SINK, read=None) -> Violation | None:
+    """The deepest sole point below the terrain, if deeper than `limit` (`read`: `soles()`)."""
+    pts, ground = soles(motion, terrain) if read is None else read
+    depth = np.where(np.isfinite(ground), ground - pts[..., 2], 0.0).reshape(len(pts), -1)
+    deepest = depth.max(axis=0)  # per (side, point), in SIDES x SOLE order
+    k = int(np.argmax(deepest))
+    if deepest[k] <= limit:
+        return None
+    f, (side, point) = int(np.argmax(depth[:, k])), divmod(k, len(SOLE))
+    what = f"sink the {_side_word(SIDES[side])} {SOLE[point]} {deepest[k] * 1000:.0f} mm into the ground"
+    return Violation(what, f, tuple(pts[f, side, point]))
+
+
+def sliding(motion: Motion, terrain, limit: float | None = None, read=None) -> Violation | None:
+    """The contact that slides the most (DESIGN.md's slip, `metrics.contact_slips`, over heel,
+    ball and toe tip), if over `limit` (default SLIP): located at the frame by which it has slid
+    more than `limit`, at that foot's ball (`read`: `soles()`)."""
+    limit = SLIP if limit is None else limit
+    pts, ground = soles(motion, terrain) if read is None else read
+    pts, ground = pts[:, :, :3], ground[:, :, :3]  # heel, ball, toe tip
     contacts = contact_slips(pts, ground, TOUCH)  # per side, each contact's slip
     side = int(np.argmax([c.max(initial=0.0) for c in contacts]))
     if contacts[side].max(initial=0.0) <= limit:
@@ -102,7 +109,7 @@ def sliding(motion: Motion, terrain, limit: float | None = None) -> Violation | 
         lo, hi = (mid, hi) if so_far(mid).max(initial=0.0) <= limit else (lo, mid)
     slid = contacts[side][len(so_far(hi)) - 1]  # the whole of the contact that passed `limit` there
     what = f"slide the {_side_word(SIDES[side])} foot {slid * 1000:.1f} mm while it touches the ground"
-    return Violation(what, hi, tuple(tracks[SIDES[side]]["ball"][hi]))
+    return Violation(what, hi, tuple(pts[hi, side, 1]))
 
 
 def jumping(motion: Motion, limit: float = JUMP) -> Violation | None:
@@ -205,9 +212,10 @@ def crossing(motion: Motion, tolerance: float = OVERLAP) -> Violation | None:
 def violations(motion: Motion, terrain) -> list[Violation]:
     """Every check's worst violation, in the order sinking, sliding, jumping, stretching, bending,
     crossing."""
+    read = soles(motion, terrain)
     found = (
-        sinking(motion, terrain),
-        sliding(motion, terrain),
+        sinking(motion, terrain, read=read),
+        sliding(motion, terrain, read=read),
         jumping(motion),
         stretching(motion),
         bending(motion),
