@@ -1,5 +1,6 @@
-"""What the CLI tests share: running `python -m walker`, and what they check of a run: the
-input's bytes, and the one-line error of a failure.
+"""What the CLI tests share: building a .blend and running `python -m walker` in bpy
+subprocesses, and what they check of a run: the input's bytes, and the one-line error of a
+failure.
 (A module of its own: `from conftest import ...` would find tests/blender's conftest first when
 both folders run together.)"""
 
@@ -26,6 +27,19 @@ def walker_runner(user_dir):
         )
 
     return run
+
+
+def build_blend(script: str, target, user_dir):
+    """Run `script` (it saves `target`) in a bpy subprocess with `user_dir` as its Blender user
+    folder; asserts it finished and wrote `target`."""
+    done = subprocess.run(
+        [sys.executable, "-c", script],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=dict(os.environ, BLENDER_USER_RESOURCES=str(user_dir)),
+    )
+    assert done.returncode == 0 and Path(target).exists(), done.stderr
 
 
 def sha256(path) -> str:

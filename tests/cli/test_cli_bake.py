@@ -2,10 +2,8 @@
 routes, Walker Human rigs), baked by `python -m walker bake` subprocesses and by the Blender
 door's function in-process; outputs are reopened and measured, inputs checked byte for byte."""
 
-import os
 import re
 import shutil
-import subprocess
 import sys
 from pathlib import Path
 
@@ -13,7 +11,7 @@ import blender_setup
 import bpy
 import numpy as np
 import pytest
-from cli_checks import error_line, sha256
+from cli_checks import build_blend, error_line, sha256
 
 BLENDER_TESTS = str(Path(__file__).parents[1] / "blender")  # scenes.py, shared with those tests
 if BLENDER_TESTS not in sys.path:
@@ -59,14 +57,7 @@ def build(target, wall, user):
         wall_x=WALL_X,
         target=str(target),
     )
-    done = subprocess.run(
-        [sys.executable, "-c", script],
-        capture_output=True,
-        text=True,
-        timeout=120,
-        env=dict(os.environ, BLENDER_USER_RESOURCES=str(user)),
-    )
-    assert done.returncode == 0 and target.exists(), done.stderr
+    build_blend(script, target, user)
 
 
 @pytest.fixture(scope="module")

@@ -2,15 +2,14 @@
 bpy in a subprocess (a floor, a rig on a route that doubles back, a 2 s stop on the way out),
 baked by `python -m walker bake`, reopened and measured."""
 
-import os
 import re
-import subprocess
 import sys
 from pathlib import Path
 
 import blender_setup
 import bpy
 import numpy as np
+from cli_checks import build_blend
 
 BLENDER_TESTS = str(Path(__file__).parents[1] / "blender")
 if BLENDER_TESTS not in sys.path:
@@ -43,14 +42,7 @@ os._exit(0)  # bpy 4.x crashes in its exit destructors once Walker registered cl
 
 def _build(target, stop, user):
     script = BUILD.format(scenes_dir=BLENDER_TESTS, stop=stop, target=str(target))
-    done = subprocess.run(
-        [sys.executable, "-c", script],
-        capture_output=True,
-        text=True,
-        timeout=120,
-        env=dict(os.environ, BLENDER_USER_RESOURCES=str(user)),
-    )
-    assert done.returncode == 0 and target.exists(), done.stderr
+    build_blend(script, target, user)
 
 
 def _bake(run_walker, tmp_path, stop):
