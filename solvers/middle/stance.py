@@ -243,6 +243,29 @@ class StanceModel:
         local = np.where(about_ball, pivot[..., 1, :], pivot[..., 0, :]) + pitched
         return self.plan.position[k] + (self.plane_rotation(k) @ local[..., None])[..., 0]
 
+    def hip_terms(self, k, hip):
+        """For a hip fixed at `hip` while footprint(s) k's foot turns: per pivot (heel, ball
+        joint; last axis) the terms (a, b, c) of the squared hip-ankle distance
+        a + b cos φ + c sin φ (the ankle runs on a circle about the pivot in the foot's
+        sagittal plane). The reach searches try many angles for one hip."""
+        k = np.asarray(k)
+        arm, pivot = self._rest(k, "arm"), self._rest(k, "pivot")  # (..., 2, 3)
+        away = hip - self.plan.position[k]
+        q = np.einsum("...ji,...j->...i", self.plane_rotation(k), away)  # hip in the plane's frame
+        e = q[..., None, :] - pivot
+        a = (e * e).sum(-1) + (arm * arm).sum(-1) - 2 * e[..., 0] * arm[..., 0]
+        b = -2 * (e[..., 1] * arm[..., 1] + e[..., 2] * arm[..., 2])
+        c = -2 * (e[..., 1] * arm[..., 2] - e[..., 2] * arm[..., 1])
+        return a, b, c
+
+    @staticmethod
+    def distance2(terms, phi):
+        """Squared hip-ankle distance at foot angle(s) φ from hip_terms (pivot: heel for φ >= 0,
+        ball joint for φ < 0)."""
+        ball = phi < 0
+        a, b, c = (np.where(ball, t[..., 1], t[..., 0]) for t in terms)
+        return a + b * np.cos(phi) + c * np.sin(phi)
+
     # --- contact events driven by reach ------------------------------------------------------
     def with_reach_events(self, legs, hip_at, samples: int = 24, candidates: int = 24) -> StanceModel:
         """Move each footprint's heel-off earlier and foot-flat later where the leg could not
@@ -283,8 +306,8 @@ class StanceModel:
         # every candidate at once: (footprints, candidates, samples), by broadcasting
         kk, tt, trial = k[:, None, None], t[:, None, :], options[:, :, None]
         events = (p.foot_flat[kk], trial) if which == "push" else (trial, p.heel_off[kk])
-        ankle = self.ankle(kk, self.angle(kk, tt, events))
-        excess = np.max(norm(hip - ankle), axis=-1) - reach[:, None]
+        terms = tuple(t[:, None] for t in self.hip_terms(k[:, None], hip[:, 0]))
+        excess = np.sqrt(np.max(self.distance2(terms, self.angle(kk, tt, events)), axis=-1)) - reach[:, None]
         ok = excess <= 1e-9
         # the first feasible option; where none is, the one that overreaches least
         pick = np.where(ok.any(axis=1), np.argmax(ok, axis=1), np.argmin(excess, axis=1))
@@ -357,11 +380,12 @@ class StanceModel:
         the ankle is at distance `d` from `hip` (0 where the flat foot already is; `lowest` where
         even that is too far): bisection, vectorised over every target."""
         k, d, lowest = np.broadcast_arrays(np.asarray(k), np.asarray(d, float), np.asarray(lowest, float))
-        far = norm(hip - self.ankle(k, np.zeros(k.shape))) > d
+        terms, d2 = self.hip_terms(k, hip), d * d
+        far = self.distance2(terms, np.zeros(k.shape)) > d2
         lo, hi = lowest.copy(), np.zeros(k.shape)
         for _ in range(iterations):
             mid = 0.5 * (lo + hi)
-            too_far = norm(hip - self.ankle(k, mid)) > d
+            too_far = self.distance2(terms, mid) > d2
             hi = np.where(too_far, mid, hi)
             lo = np.where(too_far, lo, mid)
         return np.where(far, hi, 0.0)
