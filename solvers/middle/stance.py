@@ -24,7 +24,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..high.planner import Plan
-from ..shared.ik import body_axes, knee_direction, knee_hip_distance, leg_angles_axes, legs_by_side, two_bone
+from ..shared.ik import knee_direction, knee_hip_distance, legs_by_side, two_bone_parts
 from ..shared.skeleton import SIDES, RigGeometry
 from ..shared.transforms import about_point, body_rotation, norm, rot_x, surface_angles
 
@@ -397,19 +397,27 @@ class StanceModel:
         if there is no root. Solved on a grid refined around the answer (vectorised)."""
         lo = np.broadcast_to(np.asarray(lo, float), k.shape).copy()
         hi = np.broadcast_to(np.asarray(hi, float), k.shape).copy()
-        hip, pelvis_rot = hip_at(k, t)
+        hip, _ = hip_at(k, t)
         h = hip[:, None]
-        pelvis_axes = [a[:, None] for a in body_axes(pelvis_rot)]
+        hip_c = [h[..., i] for i in range(3)]
         leg = legs_by_side(legs, self.plan.side[k][:, None])
         rows = np.arange(len(k))
+        # the foot turns about its lateral axis: the knee's direction stays its plane's, and its
+        # forward and up axes are -cos φ·y + sin φ·z and cos φ·z + sin φ·y of the plane (y, z)
+        plane = self.plane_rotation(k)[:, None]
+        forward = [knee_direction(plane)[..., i] for i in range(3)]
+        y, z = ([plane[..., i, j] for i in range(3)] for j in (1, 2))
 
         def measure(phi):  # phi (n, G) -> residual, overreach (n, G)
-            kk = k[:, None]
-            ankle = self.ankle(kk, phi)
-            r_foot = self.plane_rotation(kk) @ rot_x(-phi)
-            knee = two_bone(leg.thigh, leg.shin, leg.reach, h, ankle, knee_direction(r_foot))[0]
-            dorsi = leg_angles_axes(leg, h, knee, ankle, *pelvis_axes, *body_axes(r_foot))[2]
-            return dorsi - target, norm(h - ankle) - margin * leg.reach
+            ankle_v = self.ankle(k[:, None], phi)
+            ankle = [ankle_v[..., i] for i in range(3)]
+            knee = two_bone_parts(leg.thigh, leg.shin, leg.reach, hip_c, ankle, forward)[0]
+            shank = [ankle[i] - knee[i] for i in range(3)]
+            on_y = shank[0] * y[0] + shank[1] * y[1] + shank[2] * y[2]
+            on_z = shank[0] * z[0] + shank[1] * z[1] + shank[2] * z[2]
+            c, s = np.cos(phi), np.sin(phi)
+            dorsi = np.arctan2(c * on_y - s * on_z, -(c * on_z + s * on_y)) - leg.ankle_rest  # as leg_angles
+            return dorsi - target, norm(h - ankle_v) - margin * leg.reach
 
         best = 0.5 * (lo + hi)
         for _ in range(refinements + 1):
