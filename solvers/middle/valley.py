@@ -175,7 +175,8 @@ def valley_scores(model: PelvisModel, vp: ValleyProblem, legs, weights, cand_s, 
 
 
 def _scores(model: PelvisModel, vp: ValleyProblem, legs, weights, cand_s, cand_z):
-    """valley_scores of one batch of steps, computed per component."""
+    """valley_scores of one batch of steps, computed per component: the reach of every
+    candidate first, eq. 3's IK only for the candidates within it (about half are not)."""
     w = vp.weight[:, None]  # (n, 1, 2, M); candidates go on axis 1
     s = vp.base[:, None, ..., 0] + w * (cand_s - vp.nominal[:, 0:1])[:, :, None, None]
     z = vp.base[:, None, ..., 2] + w * (cand_z - vp.nominal[:, 1:2])[:, :, None, None]
@@ -183,26 +184,40 @@ def _scores(model: PelvisModel, vp: ValleyProblem, legs, weights, cand_s, cand_z
     off = vp.hip_offset[:, None]
     hip = [x + off[..., 0], y + off[..., 1], z + off[..., 2]]
     ankle = [vp.ankle[:, None, ..., i] for i in range(3)]
-    leg = legs_by_side(legs, vp.leg_side[:, None, :, None])
-    # soft IK: near full extension the knee eases instead of locking, so the score varies
-    # smoothly with the candidate (a locked knee makes eq. 3 jump between neighbouring cells)
-    forward = [vp.knee_dir[:, None, ..., i] for i in range(3)]
-    knee = two_bone_parts(leg.thigh, leg.shin, leg.reach, hip, ankle, forward, SEARCH_SOFT)[0]
-    angles = leg_angles_axes(
-        leg, hip, knee, ankle, *(a[:, None] for a in vp.pelvis_axes), *(a[:, None] for a in vp.foot_axes)
-    )
-    h = ((vp.times[..., -1] - vp.times[..., 0]) / (SAMPLES - 1))[:, None, :, None]  # (n, 1, 2, 1)
-    score = 0.0
-    for wgt, ang in zip(weights, angles):
-        acc = (ang[..., 2:] - 2 * ang[..., 1:-1] + ang[..., :-2]) / h**2
-        score = score + wgt * np.sum(acc**2 * h, axis=-1)  # (n, C, 2)
+    reach = legs_by_side(legs, vp.leg_side).reach[:, None, :]  # (n, 1, 2)
     # out of reach: beyond the slack the final reach check absorbs, the candidate drops;
     # within it, a steep penalty keeps the search in the reachable part of A
     apart = [hip[i] - ankle[i] for i in range(3)]
-    excess = np.max(np.sqrt(apart[0] ** 2 + apart[1] ** 2 + apart[2] ** 2) / leg.reach, axis=-1) - 1.0
+    excess = np.max(np.sqrt(apart[0] ** 2 + apart[1] ** 2 + apart[2] ** 2), axis=-1) / reach - 1.0
+    within = np.nonzero((excess <= REACH_SLACK).all(axis=2))  # (valley, candidate) pairs
+    total = np.full(excess.shape[:2], np.inf)
+    if len(within[0]):
+        rows = within[0]
+        hip = [c[within] for c in hip]  # (K, 2, M)
+        score = _eq3(vp, rows, legs, weights, hip, excess[within])
+        total[within] = score
+    return total
+
+
+def _eq3(vp: ValleyProblem, rows, legs, weights, hip, excess):
+    """Eq. 3 (plus the reach and landing penalties) of K candidates of valleys `rows`, their
+    hips (components (K, 2, M)) and their reach excess (K, 2)."""
+    ankle = [vp.ankle[rows, ..., i] for i in range(3)]
+    leg = legs_by_side(legs, vp.leg_side[rows][..., None])
+    # soft IK: near full extension the knee eases instead of locking, so the score varies
+    # smoothly with the candidate (a locked knee makes eq. 3 jump between neighbouring cells)
+    forward = [vp.knee_dir[rows, ..., i] for i in range(3)]
+    knee = two_bone_parts(leg.thigh, leg.shin, leg.reach, hip, ankle, forward, SEARCH_SOFT)[0]
+    angles = leg_angles_axes(
+        leg, hip, knee, ankle, *(a[rows] for a in vp.pelvis_axes), *(a[rows] for a in vp.foot_axes)
+    )
+    h = ((vp.times[rows, :, -1] - vp.times[rows, :, 0]) / (SAMPLES - 1))[..., None]  # (K, 2, 1)
+    score = 0.0
+    for wgt, ang in zip(weights, angles):
+        acc = (ang[..., 2:] - 2 * ang[..., 1:-1] + ang[..., :-2]) / h**2
+        score = score + wgt * np.sum(acc**2 * h, axis=-1)  # (K, 2)
     score = score + REACH_PENALTY * np.maximum(excess, 0.0) ** 2
-    total = np.where(excess > REACH_SLACK, np.inf, score).sum(axis=2)
-    return total + LANDING_PENALTY * vp.level[:, None] * _landing_excess(angles[1][:, :, 1])
+    return score.sum(axis=1) + LANDING_PENALTY * vp.level[rows] * _landing_excess(angles[1][:, 1])
 
 
 def _landing_excess(knee):
