@@ -342,7 +342,7 @@ class SwingModel:
         side = self.stance.plan.side[self.first[i]]
         pts = self.sole_points(t_foot, t_toe, side)[..., :3, :]
         early = tau < 0.5
-        ends = self.sole_points(*self._attach(i, *self._pose(i, np.where(early, 0.0, 1.0))), side)
+        ends = self._contact_soles()[i, np.where(early, 0, 1)]
         # after lift-off the ball; before strike whichever of heel, ball and toe tip is nearest
         # its landing (the heel, or the forefoot of a turning step), blended by height
         shifts = ends[..., :3, :2] - pts[..., :2]  # (..., 3, 2)
@@ -361,6 +361,12 @@ class SwingModel:
         t_foot[..., :2, 3] += hold[..., None] * full
         t_toe[..., :2, 3] += hold[..., None] * full
         return t_foot, t_toe
+
+    def _contact_soles(self):
+        """Sole points (S, 2, 4, 3) of every swing at lift-off (τ = 0) and at heel strike (τ = 1)."""
+        i = np.repeat(np.arange(len(self.first))[:, None], 2, axis=1)
+        tau = np.broadcast_to(np.array([0.0, 1.0]), i.shape)
+        return self.sole_points(*self._attach(i, *self._pose(i, tau)), self.stance.plan.side[self.first[i]])
 
     def _attach(self, i, ankle, r_foot, r_toe):
         side = self.stance.plan.side[self.first[i]]
