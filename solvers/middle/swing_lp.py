@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
+SURE = 1e-6  # a row is dropped only when it misses the binding range by more than this
+
 
 def least_cost(B, G1, G2, w1, w2, x_range, y_range, levels=5, n=9):
     """Per row: minimise w1·x + w2·y subject to G1·x + G2·y >= B, x and y within their ranges.
@@ -18,15 +20,17 @@ def least_cost(B, G1, G2, w1, w2, x_range, y_range, levels=5, n=9):
     S = len(B)
     a, b = np.full(S, float(x_range[0])), np.full(S, float(x_range[1]))
     pos, neg = G2 > 1e-9, G2 < -1e-9
-    free = ~(pos | neg)
+    lower, upper, free = (
+        _Rows(B, G1, G2, mask, x_range, kind, initial)
+        for mask, kind, initial in (
+            (pos, "lower", y_range[0]),
+            (neg, "upper", y_range[1]),
+            (~(pos | neg), "free", 0.0),
+        )
+    )
 
     def best_y(x):
-        lhs = B[:, None, :] - G1[:, None, :] * x[..., None]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            bound = lhs / G2[:, None, :]
-        lo = np.max(np.where(pos[:, None], bound, -np.inf), axis=2, initial=y_range[0])
-        hi = np.min(np.where(neg[:, None], bound, np.inf), axis=2, initial=y_range[1])
-        violation = np.max(np.where(free[:, None], lhs, -np.inf), axis=2, initial=0.0)
+        lo, hi, violation = lower.extreme(x), upper.extreme(x), free.extreme(x)
         violation = np.maximum(violation, 0.0) + np.maximum(lo - hi, 0.0)
         y = np.clip(np.where(w2[:, None] >= 0, lo, hi), y_range[0], y_range[1])
         return y, violation
@@ -41,3 +45,40 @@ def least_cost(B, G1, G2, w1, w2, x_range, y_range, levels=5, n=9):
         a, b = np.maximum(centre - step, x_range[0]), np.minimum(centre + step, x_range[1])
     y, _ = best_y(centre[:, None])
     return centre, y[:, 0]
+
+
+class _Rows:
+    """The rows of one kind ("lower" bounds on y, "upper" bounds, rows "free" of y) of every
+    swing, packed swing by swing: only those that can bind somewhere in x's range, after one
+    neutral row per swing (its bound is `initial`, the range's end, or 0 for free rows: the
+    reduction's start). Maxima and minima do not depend on the rows' order: the result is
+    exactly that of every row."""
+
+    def __init__(self, B, G1, G2, mask, x_range, kind, initial):
+        self.kind = kind
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ends = np.stack([self._value(B, G1, G2, x) for x in (x_range[0] - SURE, x_range[1] + SURE)])
+        if kind == "upper":
+            useful = ends.min(axis=0) < initial + SURE
+        else:
+            useful = ends.max(axis=0) > initial - SURE
+        keep = np.concatenate([np.ones((len(B), 1), bool), mask & useful & (B > -np.inf)], axis=1)
+        self.swing, col = np.nonzero(keep)
+        neutral = col == 0
+        col = np.maximum(col - 1, 0)
+        self.B = np.where(neutral, initial, B[self.swing, col])[:, None]
+        self.G1 = np.where(neutral, 0.0, G1[self.swing, col])[:, None]
+        self.G2 = np.where(neutral, 1.0, G2[self.swing, col])[:, None]
+        self.starts = np.searchsorted(self.swing, np.arange(len(B)))
+
+    def _value(self, B, G1, G2, x):
+        """The row's bound on y at x (B - G1·x) / G2, or for free rows its excess B - G1·x."""
+        lhs = B - G1 * x
+        return lhs if self.kind == "free" else lhs / G2
+
+    def extreme(self, x):
+        """At x (S, m) per swing: the highest lower bound, the lowest upper bound, or the free
+        rows' worst excess (at least 0)."""
+        value = self._value(self.B, self.G1, self.G2, x[self.swing])
+        reduce = np.minimum if self.kind == "upper" else np.maximum
+        return reduce.reduceat(value, self.starts, axis=0)

@@ -59,6 +59,23 @@ def test_the_fit_is_the_brute_force_optimum_of_its_linear_programme(rig, scene):
         assert best - per_metre * (grid[1] - grid[0]) <= cost <= best + per_metre * 5e-4, (s, cost, best)
 
 
+def test_the_linear_programme_drops_only_rows_that_cannot_bind():
+    # minimise -x + y over rows x + y >= 0.2, x <= 0.5 (a row free of y), and two that never
+    # bind within the ranges (x + y >= -5, y <= 5)
+    B, G1, G2 = (
+        np.array([r]) for r in ([0.2, -1.0, -5.0, -5.0], [1.0, -2.0, 1.0, 0.0], [1.0, 0.0, 1.0, -1.0])
+    )
+    w1, w2 = np.array([-1.0]), np.array([1.0])
+
+    def solve(cols):
+        x, y = least_cost(B[:, cols], G1[:, cols], G2[:, cols], w1, w2, RAISE_RANGE, RAISE_RANGE)
+        return x[0], y[0]
+
+    assert solve([0, 1, 2, 3]) == solve([0, 1])  # exactly: the idle rows change nothing
+    assert solve([0, 1]) == pytest.approx((0.5, -0.1), abs=1e-3)
+    assert solve([0, 2, 3]) == pytest.approx((0.6, -0.1), abs=1e-3)  # without the binding x <= 0.5
+
+
 @pytest.mark.parametrize("scene", ["flat", "s_curve", "box", "stairs_up"])
 def test_every_swing_clears_the_ground_by_the_margin_in_its_middle(rig, scene):
     swing, *_ = swing_of(rig, scene)
