@@ -61,25 +61,22 @@ class PelvisCurve:
         ms = np.nonzero(k.kind == MS)[0]
         # MS: neighbouring summits (or the standing ends) set the slope; lateral extreme
         anchors = np.concatenate([[0], ms, [n - 1]])
-        for j, i in enumerate(ms, start=1):
-            a, b = anchors[j - 1], anchors[j + 1]
-            dt = k.t[b] - k.t[a]
-            vel[i] = [g_ms * (k.s[b] - k.s[a]) / dt, 0.0, (k.z[b] - k.z[a]) / dt]
-        for i in np.nonzero(k.kind == MDS)[0]:
-            dt = k.t[i + 1] - k.t[i - 1]
-            vel[i] = [
-                g_mds * (k.s[i + 1] - k.s[i - 1]) / dt,
-                0.5 * np.pi * (k.lat[i + 1] - k.lat[i - 1]) / dt,
-                (k.z[i + 1] - k.z[i - 1]) / dt,
-            ]
+        a, b = anchors[:-2], anchors[2:]
+        dt = k.t[b] - k.t[a]
+        vel[ms, 0] = g_ms * (k.s[b] - k.s[a]) / dt
+        vel[ms, 2] = (k.z[b] - k.z[a]) / dt
+        i = np.nonzero(k.kind == MDS)[0]
+        dt = k.t[i + 1] - k.t[i - 1]
+        vel[i, 0] = g_mds * (k.s[i + 1] - k.s[i - 1]) / dt
+        vel[i, 1] = 0.5 * np.pi * (k.lat[i + 1] - k.lat[i - 1]) / dt
+        vel[i, 2] = (k.z[i + 1] - k.z[i - 1]) / dt
         phases = np.zeros((n - 1, 2))
         phases[:, 1] = 1.0
-        linear = np.ones(n - 1, bool)
-        for i in range(n - 1):
-            if k.kind[i] == MS and k.kind[i + 1] == MDS:
-                phases[i], linear[i] = (0.0, 0.5), False
-            elif k.kind[i] == MDS and k.kind[i + 1] == MS:
-                phases[i], linear[i] = (0.5, 1.0), False
+        into = (k.kind[:-1] == MS) & (k.kind[1:] == MDS)  # the first half of a double support
+        out = (k.kind[:-1] == MDS) & (k.kind[1:] == MS)  # and the second
+        phases[into] = (0.0, 0.5)
+        phases[out] = (0.5, 1.0)
+        linear = ~(into | out)
         s0, s1 = np.ones(n - 1), np.ones(n - 1)
         if (~linear).any():
             s0[~linear], s1[~linear] = profile.end_slopes(phases[~linear, 0], phases[~linear, 1])

@@ -85,8 +85,9 @@ def knee_direction(foot_rotation):
     """Where the knee should point for a foot of the given rest -> world rotation: the foot's
     heading, taken from its lateral axis so it stays defined when the foot is pitched steeply
     (a foot pointing straight down still has a heading)."""
-    lateral = np.einsum("...ij,j->...i", foot_rotation, np.array([1.0, 0.0, 0.0]))
-    return normalize(np.cross(lateral, REST_UP))
+    lateral = np.asarray(foot_rotation, float)[..., :, 0]
+    x, y = lateral[..., 0], lateral[..., 1]
+    return normalize(np.stack([y, -x, x * 0.0 - y * 0.0], -1))  # lateral × up, as np.cross gives it
 
 
 def soft_reach(d, reach, start):
