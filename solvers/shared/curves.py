@@ -84,11 +84,16 @@ def hermite(knots, values, slopes, t):
     a, b = knots[i], knots[i + 1]
     h00, h10, h01, h11 = hermite_basis((t - a) / (b - a))
     values, slopes = np.broadcast_arrays(np.asarray(values, float), np.asarray(slopes, float))
-    values = np.broadcast_to(values, t.shape + values.shape[-1:])
-    slopes = np.broadcast_to(slopes, values.shape)
+    if values.ndim == 1:  # one curve for all of t: plain indexing
 
-    def take(arr, j):
-        return np.take_along_axis(arr, j[..., None], axis=-1)[..., 0]
+        def take(arr, j):
+            return arr[j]
+    else:
+        values = np.broadcast_to(values, t.shape + values.shape[-1:])
+        slopes = np.broadcast_to(slopes, values.shape)
+
+        def take(arr, j):
+            return np.take_along_axis(arr, j[..., None], axis=-1)[..., 0]
 
     return (
         h00 * take(values, i)
