@@ -48,6 +48,14 @@ class Course(Terrain):
             tris += [[(xa, y0, z), (xb, y0, z), (xb, y1, z)], [(xa, y0, z), (xb, y1, z), (xa, y1, z)]]
         return np.array(tris)
 
+    def pieces(self) -> list:
+        """triangles() as the separate objects a set-dresser would make: each stretch of floor,
+        each flight up, each landing and each flight down its own (M_i, 3, 3) triangles."""
+        tris = self.triangles()
+        ends = sorted({x for p in self.parts for x in (p.start[0], p.start[0] + (TREADS - 1) * TREAD)})
+        piece = np.searchsorted(ends, tris[:, :, 0].mean(axis=1))
+        return [tris[piece == i] for i in np.unique(piece)]
+
     def route(self) -> Path:
         return Path(np.array([[0.0, 0.0, 0.0], [self.length, 0.0, 0.0]]))
 
@@ -99,13 +107,13 @@ def blender():
     return bpy
 
 
-def blender_course(bpy, course: Course):
-    """The course as a mesh, a straight route along it and a Walker Human set to walk it;
-    returns the armature."""
-    tris = course.triangles()
-    mesh = bpy.data.meshes.new("Course")
-    mesh.from_pydata(tris.reshape(-1, 3).tolist(), [], np.arange(len(tris) * 3).reshape(-1, 3).tolist())
-    bpy.context.scene.collection.objects.link(bpy.data.objects.new("Course", mesh))
+def blender_course(bpy, course: Course, split: bool = False):
+    """The course as a mesh (or, `split`, as one object per piece of it: Course.pieces), a
+    straight route along it and a Walker Human set to walk it; returns the armature."""
+    for tris in course.pieces() if split else [course.triangles()]:
+        mesh = bpy.data.meshes.new("Course")
+        mesh.from_pydata(tris.reshape(-1, 3).tolist(), [], np.arange(len(tris) * 3).reshape(-1, 3).tolist())
+        bpy.context.scene.collection.objects.link(bpy.data.objects.new("Course", mesh))
     end = course.length
     curve = bpy.data.curves.new("Route", "CURVE")
     spline = curve.splines.new("POLY")
