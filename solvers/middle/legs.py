@@ -54,20 +54,20 @@ class LowerBody:
     heel_down: np.ndarray
     ball_down: np.ndarray
     diagnostics: dict
-    swing_rows: tuple = None  # (what they were fitted on, SwingRows): a clearance change keeps them
+    swing_fit: tuple = None  # (what the swings were fitted on, SwingModel): a clearance change re-fits it
 
 
 def build_lower_body(support: Support, terrain, settings, fps: float, profile, last=None) -> LowerBody:
     """The swing stage for `support` over `terrain` with the swing settings of `settings`, at
     `fps` frames per second; `profile` is the generic swing displacement-time profile (eq. 4).
-    The `last` result's swing rows are re-used where only the clearance changed."""
+    Where only the clearance changed, the `last` result's swings are re-fitted on their rows."""
     st = settings
     fitted_on = (support, terrain, profile, st.swing_knee)
-    rows = None
-    if last is not None and last.swing_rows is not None:
-        was = last.swing_rows[0]
+    kept = None
+    if last is not None and last.swing_fit is not None:
+        was = last.swing_fit[0]
         if all(a is b for a, b in zip(was[:3], fitted_on[:3])) and was[3] == fitted_on[3]:
-            rows = last.swing_rows[1]
+            kept = last.swing_fit[1]
     plan, model, legs = support.plan, support.model, support.legs
 
     def hips_at(t):
@@ -83,7 +83,7 @@ def build_lower_body(support: Support, terrain, settings, fps: float, profile, l
         st.clearance,
         np.radians(st.swing_knee),
         profile,
-        rows,
+        kept,
     )
     n_frames = int(np.floor(plan.end_time * fps + 1e-9)) + 1
     times = np.arange(n_frames) / fps
@@ -114,7 +114,7 @@ def build_lower_body(support: Support, terrain, settings, fps: float, profile, l
         heel_down,
         ball_down,
         diagnostics,
-        (fitted_on, swing.rows),
+        (fitted_on, swing),
     )
 
 

@@ -32,7 +32,7 @@ early (EASE); the toe straightens from its push-off bend over the swing.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -197,6 +197,7 @@ class SwingModel:
     clearance: np.ndarray  # (S,) least sole clearance over the swing's middle (diagnostic)
     terrain: object = None  # the ground the soles are held on near contact (see _pinned)
     rows: SwingRows | None = None  # the fit's margin-free rows (see constraints)
+    refits: dict = field(default_factory=dict, repr=False)  # _kept values, shared with re-fits
 
     @classmethod
     def build(
@@ -208,15 +209,20 @@ class SwingModel:
         margin: float,
         fold_knee: float,
         profile: Profile | None = None,
-        rows: SwingRows | None = None,
+        kept: SwingModel | None = None,
     ) -> SwingModel:
         """`hip_at(side, t)` gives world hip positions of one leg at times t; `fold_knee` is the
-        knee flexion (radians) the leg folds to early in the swing; `rows`, a last fit's on the
-        same stance, hips, terrain, profile and fold, spare their computation.
+        knee flexion (radians) the leg folds to early in the swing; `kept`, a last model built
+        on the same stance, hips, terrain, profile and fold, is re-fitted on its rows (only the
+        margin changed).
 
         The model's `stance` is `stance` with no heel rocker where the foot steps down past an
         edge (stair nosing, box rim) just behind its heel: a toe-up landing would swing the heel
         back into it, so the foot lands flat, as people do going down stairs."""
+        if kept is not None:
+            model = replace(kept, heights=kept._unraised())
+            model._fit(legs, hip_at, terrain, margin, fold_knee, kept.rows)
+            return model
         plan = stance.plan
         first = np.nonzero(np.isfinite(plan.toe_off))[0]
         first = first[first + 2 < len(plan)]
@@ -227,10 +233,9 @@ class SwingModel:
         stance = replace(stance, place_on=place_on)
         t0, t1 = plan.toe_off[first], plan.heel_strike[land]
         ends, rate0, warp = _swing_ends(stance, terrain, first, land, down, t0, t1, hip_at)
-        a0, _, a3, _, dur = ends
+        dur = ends[4]
         phi0, phi1 = -stance.lift_off[first], stance.place_on[land]
         S = len(first)
-        level = np.maximum(a0[:, 2], a3[:, 2])
         model = cls(
             stance,
             profile or Profile.named("swing"),
@@ -239,7 +244,7 @@ class SwingModel:
             t1,
             ends,
             warp,
-            np.column_stack([level, level]),
+            None,  # heights: set unraised below, then fitted
             # the foot angle leaves with part of the push-off's rate (all of it would
             # roll the foot past vertical); at heel strike it arrives steadily (the
             # slap that follows is an impact, not a continuation)
@@ -248,8 +253,14 @@ class SwingModel:
             np.zeros(S),
             terrain,
         )
-        model._fit(legs, hip_at, terrain, margin, fold_knee, rows)
+        model.heights = model._unraised()
+        model._fit(legs, hip_at, terrain, margin, fold_knee)
         return model
+
+    def _unraised(self):
+        """(S, 2) both in-between heights at the higher end's level: the fit raises them."""
+        level = np.maximum(self.ends[0][:, 2], self.ends[2][:, 2])
+        return np.column_stack([level, level])
 
     # --- the curve ---------------------------------------------------------------------------
     def _ground_path(self, i, tau):
@@ -291,14 +302,10 @@ class SwingModel:
         zero = np.zeros_like(z0)
         return chain(zero, zero), chain(zero + 1.0, zero, False), chain(zero, zero + 1.0, False)
 
-    def _ankle(self, i, tau, heights=None):
-        heights = self.heights[i] if heights is None else heights
-        base, g_fold, g_low = self._height_basis(i, tau)
-        z = base + heights[..., 0] * g_fold + heights[..., 1] * g_low
-        return np.concatenate([self._ground_path(i, tau), z[..., None]], axis=-1)
-
-    def _pose(self, i, tau):
-        """Ankle position and foot/toe rotations of swings i at normalised times tau."""
+    def _fixed(self, i, tau):
+        """What the pose of swings i at normalised times tau takes from the swing's fixed parts
+        (not its in-between heights): the ankle's ground path and height bases, the foot and
+        toe rotations."""
         st, k0 = self.stance, self.first[i]
         k1 = k0 + 2
         # stepping down past an edge the foot is set in its landing attitude before it drops
@@ -322,15 +329,33 @@ class SwingModel:
         m = self.mtp[i]
         bend = h00 * m[..., 0] + h10 * m[..., 1] - early  # from the push-off bend, continuing its rate, to 0
         return (
-            self._ankle(i, tau),
+            self._ground_path(i, tau),
+            self._height_basis(i, tau),
             foot_rotation(yaw, pitch, roll, phi),
             foot_rotation(yaw, pitch, roll, phi + bend),
         )
 
+    def _pose(self, i, tau, fixed=None):
+        """Ankle position and foot/toe rotations of swings i at normalised times tau (`fixed`:
+        their _fixed parts, if known)."""
+        xy, (base, g_fold, g_low), r_foot, r_toe = self._fixed(i, tau) if fixed is None else fixed
+        heights = self.heights[i]
+        z = base + heights[..., 0] * g_fold + heights[..., 1] * g_low
+        return np.concatenate([xy, z[..., None]], axis=-1), r_foot, r_toe
+
+    def _kept(self, key, make):
+        """A value of the swing's fixed parts, made once and kept by its re-fits (`refits`)."""
+        if key not in self.refits:
+            if len(self.refits) > 8:  # frames at other rates
+                self.refits.clear()
+            self.refits[key] = make()
+        return self.refits[key]
+
     def transforms(self, i, t):
         """(T_foot, T_toe) of swings i at times t (same shapes)."""
         tau = np.clip((t - self.t0[i]) / (self.t1[i] - self.t0[i]), 0.0, 1.0)
-        t_foot, t_toe = self._attach(i, *self._pose(i, tau))
+        fixed = self._kept((np.asarray(i).tobytes(), tau.tobytes()), lambda: self._fixed(i, tau))
+        t_foot, t_toe = self._attach(i, *self._pose(i, tau, fixed))
         return (t_foot, t_toe) if self.terrain is None else self._pinned(i, tau, t_foot, t_toe)
 
     def _pinned(self, i, tau, t_foot, t_toe):
@@ -342,7 +367,7 @@ class SwingModel:
         side = self.stance.plan.side[self.first[i]]
         pts = self.sole_points(t_foot, t_toe, side)[..., :3, :]
         early = tau < 0.5
-        ends = self._contact_soles()[i, np.where(early, 0, 1)]
+        ends = self._kept("contact", self._contact_soles)[i, np.where(early, 0, 1)]
         # after lift-off the ball; before strike whichever of heel, ball and toe tip is nearest
         # its landing (the heel, or the forefoot of a turning step), blended by height
         shifts = ends[..., :3, :2] - pts[..., :2]  # (..., 3, 2)
@@ -363,7 +388,8 @@ class SwingModel:
         return t_foot, t_toe
 
     def _contact_soles(self):
-        """Sole points (S, 2, 4, 3) of every swing at lift-off (τ = 0) and at heel strike (τ = 1)."""
+        """Sole points (S, 2, 4, 3) of every swing at lift-off (τ = 0) and at heel strike (τ = 1)
+        (where the in-between heights have no part: their bases are 0)."""
         i = np.repeat(np.arange(len(self.first))[:, None], 2, axis=1)
         tau = np.broadcast_to(np.array([0.0, 1.0]), i.shape)
         return self.sole_points(*self._attach(i, *self._pose(i, tau)), self.stance.plan.side[self.first[i]])
@@ -431,9 +457,10 @@ class SwingModel:
         tau = np.linspace(0.0, 1.0, SAMPLES)
         i = np.repeat(np.arange(S)[:, None], SAMPLES, axis=1)
         taus = np.broadcast_to(tau, i.shape)
-        _, g_fold, g_low = self._height_basis(i, taus)
+        fixed = self._fixed(i, taus)
+        _, g_fold, g_low = fixed[1]
         # sole points with both in-between heights at `level`; each rises one-for-one with the ankle
-        ankle, r_foot, r_toe = self._pose(i, taus)
+        ankle, r_foot, r_toe = self._pose(i, taus, fixed)
         clearance = self._clearance(terrain, *self._attach(i, ankle, r_foot, r_toe))
         reach_b, fold_b = self._reach_rows(legs, hip_at, fold_knee, tau, ankle)
         return SwingRows(clearance, reach_b, fold_b, g_fold, g_low)
