@@ -56,6 +56,19 @@ def test_heel_then_ball_stay_planted_while_the_foot_rolls(rig, scene):
             assert np.abs(stance.angle(np.full(9, k), mid)).max() < 1e-12
 
 
+@pytest.mark.parametrize("scene", ["flat", "stairs_up"])
+def test_the_reach_searches_hip_ankle_distance_is_the_ankles_own(rig, scene):
+    # the heel-rise bisection and the event search measure the hip-ankle distance as
+    # a + b cos φ + c sin φ; it must be the ankle transform's, about the heel and about the ball
+    stance = build_support(plan_of(rig, scene), rig, WalkSettings(), Profile.named("pelvis")).stance
+    rng = np.random.default_rng(3)
+    k = rng.integers(0, len(stance.plan), (40, 7))
+    phi = rng.uniform(-1.2, 0.6, k.shape)
+    hip = stance.plan.position[k] + rng.normal(0.0, 0.5, k.shape + (3,)) + [0.0, 0.0, 0.9]
+    measured = stance.distance2(stance.hip_terms(k, hip), phi)
+    assert np.allclose(measured, np.sum((hip - stance.ankle(k, phi)) ** 2, axis=-1), rtol=0, atol=1e-12)
+
+
 @pytest.mark.parametrize("target", [0.0, 8.0])
 def test_refined_place_on_puts_the_ankle_at_the_users_angle_or_the_leg_at_its_reach(rig, target):
     """Stage 2 (figure 3b): the ankle at the user's angle at heel strike where the leg reaches
