@@ -191,27 +191,10 @@ def _set_heights(keys: PelvisKeys, plan: Plan, stance, rig, legs, style, dets):
     ahead.t[ms_idx] = keys.t[ms_idx] + lag
     at_heel_off = _support_height(plan, stance, rig, legs, dets, ahead, ms_idx, leg_side, ms_foot, knee_ms)
     keys.z[ms_idx] = np.minimum(at_ms, at_heel_off)
-    ends = np.array([0, count - 1])
-    z_end = []
-    for i, feet in ((0, (0, 1)), (count - 1, (n - 2, n - 1))):
-        z_end.append(
-            min(
-                _support_height(
-                    plan,
-                    stance,
-                    rig,
-                    legs,
-                    dets,
-                    keys,
-                    np.array([i]),
-                    np.array([plan.side[f]]),
-                    np.array([f]),
-                    STANDING_KNEE,
-                )[0]
-                for f in feet
-            )
-        )
-    keys.z[ends] = z_end
+    # the standing ends: the lower of the two legs' heights with nearly straight knees
+    ends, feet = np.array([0, 0, count - 1, count - 1]), np.array([0, 1, n - 2, n - 1])
+    z_end = _support_height(plan, stance, rig, legs, dets, keys, ends, plan.side[feet], feet, STANDING_KNEE)
+    keys.z[ends[::2]] = np.minimum(z_end[::2], z_end[1::2])
     keys.z[2:-1:2] = np.minimum(keys.z[1:-2:2], keys.z[3::2])
 
 
