@@ -90,7 +90,7 @@ def build_lower_body(support: Support, terrain, settings, fps: float, profile, l
     T = np.zeros((n_frames, len(SEGMENTS), 4, 4))
     feet, heel_down, ball_down, ground_reach, soft = _feet(plan, swing.stance, swing, times)
     ankles = np.stack([apply(feet[s][0], legs[s].ankle) for s in (0, 1)], axis=1)
-    hips, rot, slz, drop = _pelvis_frames(model, legs, ankles, fps, ground_reach, T)
+    hips, rot, slz, drop = _pelvis_frames(model, swing, legs, ankles, fps, ground_reach, T)
     hip_flex, reached, shortfall = _leg_frames(legs, swing.stance, feet, hips, ankles, rot, soft, T)
     diagnostics = {
         "valley_scores": support.valley_scores,
@@ -118,11 +118,12 @@ def build_lower_body(support: Support, terrain, settings, fps: float, profile, l
     )
 
 
-def _pelvis_frames(model, legs, ankles, fps, ground_reach, T):
+def _pelvis_frames(model, swing, legs, ankles, fps, ground_reach, T):
     """Pelvis at every frame, lowered where a planted leg would not reach; fills T's pelvis and
-    returns (world hips (F, 2, 3), pelvis rotations, route coordinates, the drop)."""
+    returns (world hips (F, 2, 3), pelvis rotations, route coordinates, the drop). The pelvis
+    before lowering is kept by the swing's re-fits."""
     times = np.arange(len(T)) / fps
-    (pos, rot), slz = model.state(times)
+    (pos, rot), slz = swing.kept(("pelvis", times.tobytes()), lambda: model.state(times))
     drop = _reach_drop(model.hips(pos, rot), ankles, legs, fps, ground_reach)
     pos = pos.copy()
     pos[:, 2] -= drop
@@ -178,8 +179,12 @@ def _feet(plan: Plan, stance: StanceModel, swing: SwingModel, times):
         j = np.clip(np.searchsorted(plan.heel_strike[own], times, side="right") - 1, 0, len(own) - 1)
         k = own[j]
         ground = times <= plan.toe_off[k]
-        phi = stance.angle(k, times)
-        t_foot, t_toe = stance.transforms(k, phi)
+        t_foot, t_toe = (
+            x.copy()
+            for x in swing.kept(
+                ("stance", s_idx, times.tobytes()), lambda k=k: stance.transforms(k, stance.angle(k, times))
+            )
+        )
         flying = ~ground
         ground_soon = ground.copy()
         # the step the leg stands on, or swings into: level ground or not

@@ -197,7 +197,7 @@ class SwingModel:
     clearance: np.ndarray  # (S,) least sole clearance over the swing's middle (diagnostic)
     terrain: object = None  # the ground the soles are held on near contact (see _pinned)
     rows: SwingRows | None = None  # the fit's margin-free rows (see constraints)
-    refits: dict = field(default_factory=dict, repr=False)  # _kept values, shared with re-fits
+    refits: dict = field(default_factory=dict, repr=False)  # `kept` values, shared with re-fits
 
     @classmethod
     def build(
@@ -343,8 +343,9 @@ class SwingModel:
         z = base + heights[..., 0] * g_fold + heights[..., 1] * g_low
         return np.concatenate([xy, z[..., None]], axis=-1), r_foot, r_toe
 
-    def _kept(self, key, make):
-        """A value of the swing's fixed parts, made once and kept by its re-fits (`refits`)."""
+    def kept(self, key, make):
+        """A value that does not depend on the in-between heights (the swing's fixed parts, or
+        the support's), made once and kept by the model's re-fits (`refits`)."""
         if key not in self.refits:
             if len(self.refits) > 8:  # frames at other rates
                 self.refits.clear()
@@ -354,7 +355,7 @@ class SwingModel:
     def transforms(self, i, t):
         """(T_foot, T_toe) of swings i at times t (same shapes)."""
         tau = np.clip((t - self.t0[i]) / (self.t1[i] - self.t0[i]), 0.0, 1.0)
-        fixed = self._kept((np.asarray(i).tobytes(), tau.tobytes()), lambda: self._fixed(i, tau))
+        fixed = self.kept((np.asarray(i).tobytes(), tau.tobytes()), lambda: self._fixed(i, tau))
         t_foot, t_toe = self._attach(i, *self._pose(i, tau, fixed))
         return (t_foot, t_toe) if self.terrain is None else self._pinned(i, tau, t_foot, t_toe)
 
@@ -367,7 +368,7 @@ class SwingModel:
         side = self.stance.plan.side[self.first[i]]
         pts = self.sole_points(t_foot, t_toe, side)[..., :3, :]
         early = tau < 0.5
-        ends = self._kept("contact", self._contact_soles)[i, np.where(early, 0, 1)]
+        ends = self.kept("contact", self._contact_soles)[i, np.where(early, 0, 1)]
         # after lift-off the ball; before strike whichever of heel, ball and toe tip is nearest
         # its landing (the heel, or the forefoot of a turning step), blended by height
         shifts = ends[..., :3, :2] - pts[..., :2]  # (..., 3, 2)

@@ -114,11 +114,12 @@ def test_a_gait_change_re_plans_over_the_same_survey_only_if_it_still_serves(pri
 @pytest.mark.parametrize("name, kept", [("clearance", True), ("swing_knee", False)])
 def test_a_clearance_change_re_fits_the_swings_on_the_last_fits_rows(primed, name, kept):
     engine, request, _ = primed
-    engine.synthesize(request)
+    first = engine.synthesize(request).transforms.copy()
     rows = engine._caches["swing"].result.swing_fit[1].rows
     changed = WalkRequest(request.path, request.terrain, request.rig, WalkSettings(**{name: _changed(name)}))
     cached = engine.synthesize(changed)
     assert (engine._caches["swing"].result.swing_fit[1].rows is rows) == kept
     fresh = Engine().synthesize(changed)
     assert np.array_equal(cached.transforms, fresh.transforms)
-    assert not np.array_equal(cached.transforms, engine.synthesize(request).transforms)
+    back = engine.synthesize(request).transforms  # re-fitted again on what the first fit kept
+    assert not np.array_equal(cached.transforms, back) and np.array_equal(back, first)
