@@ -107,11 +107,10 @@ class Survey:
 
     def _fit(self, xy, yaw):
         c, sn = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
-        u, v = self._local[None, :, 0], self._local[None, :, 1]
-        pts = np.stack([xy[:, None, 0] + u * c - v * sn, xy[:, None, 1] + u * sn + v * c], -1)
-        z = self.terrain.height(pts)
-        ground = ~np.any(np.isnan(z), axis=1)
-        zf = np.where(np.isnan(z), 0.0, z)
+        z = self.terrain.height_at(*_placed(xy, c, sn, self._local))
+        nan = np.isnan(z)
+        ground = ~nan.any(axis=1)
+        zf = np.where(nan, 0.0, z)
         coef = zf @ self._pinv.T
         above = zf - coef @ self._design.T
         resid = np.abs(above).max(axis=1)
@@ -124,35 +123,18 @@ class Survey:
         flat = resid <= self.opts.edge_tolerance
         slope_ok = slope <= self.opts.max_slope_deg
         ok = ground & flat & slope_ok
-        # A foot longer than the tread may overhang a nosing: its ball row and either its heel
-        # row (going down) or its toe row (going up) rest on the highest level, the rest of the
-        # sole is above lower ground (nothing pokes through).
-        top = np.nanmax(np.where(np.isnan(z), -np.inf, z), axis=1)
-        on_top = np.abs(zf - top[:, None]) <= self.opts.edge_tolerance
-        rows = on_top.reshape(len(z), 7, 3).all(axis=2)  # along-foot rows fully supported
-        ball_row = int(np.argmin(np.abs(np.linspace(self.foot.heel, self.foot.toe, 7) - self.foot.ball)))
-        supported = rows[:, ball_row] & (rows[:, : ball_row + 1].all(1) | rows[:, ball_row:].all(1))
-        level = np.where(np.isnan(z), -np.inf, z) <= top[:, None] + self.opts.edge_tolerance
-        overhang = ~ok & supported & level.all(1) & (rows.sum(1) >= 4)
-        z_support = np.where(ok, coef[:, 0], top)
-        # room to land: no higher ground (a riser, a rim) just behind the heel, where the heel
-        # comes down from; preferred, not required (a tread may be no longer than the foot)
-        back = self._behind[None]
-        bpts = np.stack(
-            [
-                xy[:, None, 0] + back[..., 0] * c - back[..., 1] * sn,
-                xy[:, None, 1] + back[..., 0] * sn + back[..., 1] * c,
-            ],
-            -1,
-        )
-        zb = self.terrain.height(bpts)
-        plane = z_support[:, None] + coef[:, 1:2] * back[..., 0] + coef[:, 2:3] * back[..., 1] * ok[:, None]
-        room = np.all(np.nan_to_num(zb, nan=-np.inf) <= plane + self.opts.riser, axis=1)
-        normal = np.where(overhang[:, None], np.array([0.0, 0.0, 1.0]), normal)
+        off = np.nonzero(~ok)[0]
+        overhang = np.zeros(len(z), bool)
+        z_support = coef[:, 0].copy()
+        overhang[off], z_support[off] = self._overhang(z.take(off, axis=0), zf.take(off, axis=0))
+        room = np.zeros(len(z), bool)
+        on = np.nonzero(ok | overhang)[0]
+        room[on] = self._room(xy[on], c[on], sn[on], z_support[on], coef[on], ok[on])
+        normal[overhang] = (0.0, 0.0, 1.0)
         return {
             "ok": ok,
             "overhang": overhang,
-            "room": room,
+            "room": room,  # False where the sole is neither on one plane nor overhanging
             "z": z_support,
             "normal": normal,
             "xy": xy,
@@ -163,16 +145,36 @@ class Survey:
             "slope": slope,
         }
 
+    def _overhang(self, z, zf):
+        """(overhang, the highest sole height) of soles not on one plane, heights `z` (NaN: no
+        ground) and `zf` (0 there). A foot longer than the tread may overhang a nosing: its
+        ball row and either its heel row (going down) or its toe row (going up) rest on the
+        highest level, the rest of the sole is above lower ground (nothing pokes through)."""
+        tol = self.opts.edge_tolerance
+        low = np.where(np.isnan(z), -np.inf, z)
+        top = low.max(axis=1)
+        rows = (np.abs(zf - top[:, None]) <= tol).reshape(len(z), 7, 3).all(axis=2)  # rows on top
+        ball_row = int(np.argmin(np.abs(np.linspace(self.foot.heel, self.foot.toe, 7) - self.foot.ball)))
+        supported = rows[:, ball_row] & (rows[:, : ball_row + 1].all(1) | rows[:, ball_row:].all(1))
+        return supported & (low <= top[:, None] + tol).all(1) & (rows.sum(1) >= 4), top
+
+    def _room(self, xy, c, sn, z_support, coef, ok):
+        """Room to land: no higher ground (a riser, a rim) just behind the heel, where the heel
+        comes down from; preferred, not required (a tread may be no longer than the foot)."""
+        back = self._behind[None]
+        zb = self.terrain.height_at(*_placed(xy, c, sn, self._behind))
+        plane = z_support[:, None] + coef[:, 1:2] * back[..., 0] + coef[:, 2:3] * back[..., 1] * ok[:, None]
+        return np.all(np.nan_to_num(zb, nan=-np.inf) <= plane + self.opts.riser, axis=1)
+
     def _survey(self, side, lateral, toe_out):
         fit = self.footprint(self.s, side, lateral, toe_out)
         # highest terrain across the foot's lane, for obstacles under the swing foot
         sign = SIDE_SIGN[side]
         lanes = [
-            self.path.to_world_xy(self.s, sign * lateral + d)
+            self.terrain.height_at(*self.path.to_world(self.s, sign * lateral + d))
             for d in (-self.foot.half_width, 0.0, self.foot.half_width)
         ]
-        # NaN only where no lane has ground
-        fit["lane_max"] = np.fmax.reduce(np.stack([self.terrain.height(p) for p in lanes]), axis=0)
+        fit["lane_max"] = np.fmax.reduce(np.stack(lanes), axis=0)  # NaN only where no lane has ground
         fit["lane_low"] = np.nan_to_num(fit["lane_max"], nan=-np.inf)  # no ground: nothing to clear
         # the planner's order of preference: 0 on one plane with room behind the heel to land,
         # 1 on one plane, 2 overhanging a nosing with room, 3 overhanging, 4 not acceptable
@@ -188,6 +190,13 @@ class Survey:
         if isinstance(s, (float, int)):  # one position (the planner's steps): no array set-up
             return min(max(int(round(s / self.opts.sample_spacing)), 0), len(self.s) - 1)
         return np.clip(np.round(np.asarray(s) / self.opts.sample_spacing).astype(int), 0, len(self.s) - 1)
+
+
+def _placed(xy, c, sn, local):
+    """World (x, y) components (N, K) of the local sole points `local` (K, 2) of footprints at
+    `xy` (N, 2) turned by the yaw whose cosine and sine are `c`, `sn` (N, 1)."""
+    u, v = local[None, :, 0], local[None, :, 1]
+    return xy[:, None, 0] + u * c - v * sn, xy[:, None, 1] + u * sn + v * c
 
 
 def crossed_edges(survey: Survey, s, ball: float) -> np.ndarray:

@@ -19,6 +19,11 @@ class Terrain:
     def height(self, xy):
         raise NotImplementedError
 
+    def height_at(self, x, y):
+        """`height` of points given as their x and y components (arrays of one shape): the
+        survey's form, which `MeshTerrain` answers without stacking them into (..., 2)."""
+        return self.height(np.stack([x, y], -1))
+
 
 class Flat(Terrain):
     def __init__(self, z: float = 0.0):
@@ -208,101 +213,100 @@ class MeshTerrain(Terrain):
         self._cell_z = np.where(lo == hi, lo, np.nan)
         ix, iy = np.divmod(cell, self.shape[1])
         corner = self.origin + self.cell * np.stack([ix, iy], -1)
-        rows = self._rows[self._cell_tris]
+        rows = self._rows[:, self._cell_tris]
         inside = np.ones(len(cell), bool)
         for dx, dy in ((0, 0), (1, 0), (0, 1), (1, 1)):  # a corner strictly within: no tolerance
-            px, py = (corner + self.cell * np.array([dx, dy]) - rows[:, :2]).T
-            u = px * rows[:, 2] + py * rows[:, 3]
-            v = px * rows[:, 4] + py * rows[:, 5]
+            px, py = (corner + self.cell * np.array([dx, dy])).T - rows[:2]
+            u = px * rows[2] + py * rows[3]
+            v = px * rows[4] + py * rows[5]
             inside &= (u >= 0) & (v >= 0) & (u + v <= 1)
         full = np.zeros(n_cells + 1, bool)
         full[cell[inside]] = True
         self._cell_full = full & np.isfinite(self._cell_z)
 
-    def _query(self, xy, below=None, winner=False):
-        """Highest hit z (or -inf) per query point; with `winner`, (z, its triangle or -1)."""
-        q = np.asarray(xy, float).reshape(-1, 2)
-        lim = (
-            None
-            if below is None
-            else np.broadcast_to(np.asarray(below, float), np.shape(xy)[:-1]).reshape(-1)
-        )
-        if len(q) <= self.CHUNK:
-            return self._query_chunk(q, lim, winner)
-        parts = [
-            self._query_chunk(q[i : i + self.CHUNK], None if lim is None else lim[i : i + self.CHUNK], winner)
-            for i in range(0, len(q), self.CHUNK)
-        ]
+    def _query(self, x, y, below=None, winner=False):
+        """Highest hit z (or -inf) per query point (x, y components, one shape); with
+        `winner`, (z, its triangle or -1). Flat, CHUNK points at a time."""
+        shape = np.shape(x)
+        x, y = np.asarray(x, float).reshape(-1), np.asarray(y, float).reshape(-1)
+        lim = None if below is None else np.broadcast_to(np.asarray(below, float), shape).reshape(-1)
+        if len(x) <= self.CHUNK:
+            return self._query_chunk(x, y, lim, winner)
+        pieces = [slice(i, i + self.CHUNK) for i in range(0, len(x), self.CHUNK)]
+        parts = [self._query_chunk(x[p], y[p], None if lim is None else lim[p], winner) for p in pieces]
         if not winner:
             return np.concatenate(parts)
         return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
 
-    def _query_chunk(self, q, lim, winner):
+    def _query_chunk(self, x, y, lim, winner):
         """The highest standable hit per point: over level cells (`_level_cells`) the cell's
         height where a candidate holds the point, elsewhere every candidate tested (`_tested`)."""
-        cid = self._cells(q)
+        cid = self._cells(x, y)
         if winner:
-            return self._tested(q, lim, cid, True)
+            return self._tested(x, y, lim, cid, True)
         z = self._cell_z.take(cid)
-        best = np.full(len(q), -np.inf)
+        best = np.full(len(x), -np.inf)
         full = self._cell_full.take(cid)
         best[full] = z[full]
         level = np.nonzero(np.isfinite(z) & ~full)[0]
         if len(level):
-            best[level] = self._level(q.take(level, axis=0), cid.take(level), z.take(level))
+            best[level] = self._level(x.take(level), y.take(level), cid.take(level), z.take(level))
         other = np.nonzero(np.isnan(z))[0]
         if len(other):
-            best[other] = self._tested(q.take(other, axis=0), _take(lim, other), cid.take(other), False)
+            lim_other = _take(lim, other)
+            best[other] = self._tested(x.take(other), y.take(other), lim_other, cid.take(other), False)
         if lim is not None:
             best[(best > lim + 1e-6) & ~np.isnan(z)] = -np.inf  # a level surface above `below`
         return best
 
-    def _cells(self, q):
-        """Grid cell of each point (N, 2); points off the grid get the empty cell past the last."""
-        f = (q - self.origin) / self.cell  # as _bucket divides
-        ij = f.astype(np.int64)  # truncated: a point before the grid is caught by f >= 0
-        inside = (f[:, 0] >= 0) & (f[:, 1] >= 0) & (ij[:, 0] < self.shape[0]) & (ij[:, 1] < self.shape[1])
-        cid = ij[:, 0] * self.shape[1] + ij[:, 1]
-        cid[~inside] = len(self._cell_start) - 1  # past the last cell: no candidates
-        return cid
+    def _cells(self, x, y):
+        """Grid cell of each point; points off the grid get the empty cell past the last."""
+        fx = (x - self.origin[0]) / self.cell  # as _bucket divides
+        fy = (y - self.origin[1]) / self.cell
+        ix, iy = fx.astype(np.int64), fy.astype(np.int64)  # truncated: a point before the grid
+        inside = (fx >= 0) & (fy >= 0) & (ix < self.shape[0]) & (iy < self.shape[1])  # is caught by f >= 0
+        ix *= self.shape[1]
+        ix += iy
+        ix[~inside] = len(self._cell_start) - 1  # past the last cell: no candidates
+        return ix
 
-    def _level(self, q, cid, z):
+    def _level(self, x, y, cid, z):
         """Heights of points over level cells: the cell's `z` where any candidate holds the
         point (tested one candidate at a time, the points still unheld), else -inf."""
         start = self._cell_start.take(cid)
         counts = self._cell_start.take(cid + 1) - start
-        out = np.full(len(q), -np.inf)
-        todo = np.arange(len(q))
+        out = np.full(len(x), -np.inf)
+        todo = np.arange(len(x))
         for k in range(int(counts.max(initial=0))):
             todo = todo[counts.take(todo) > k]
             if not len(todo):
                 break
             t = self._cell_tris.take(start.take(todo) + k)
-            held = _hits(self._rows.take(t, axis=0), q.take(todo, axis=0), None)[1]
+            held = _hits(self._rows.take(t, axis=1), x.take(todo), y.take(todo), None)[1]
             out[todo[held]] = z.take(todo[held])
             todo = todo[~held]
         return out
 
-    def _tested(self, q, lim, cid, winner):
+    def _tested(self, x, y, lim, cid, winner):
         """_query_chunk testing every candidate of each point's cell."""
         start = self._cell_start.take(cid)
         counts = self._cell_start.take(cid + 1, mode="clip") - start
         first = np.cumsum(counts) - counts
-        point = np.repeat(np.arange(len(q)), counts)
+        point = np.repeat(np.arange(len(x)), counts)
         k = np.arange(len(point)) - first.take(point)
         t = self._cell_tris.take(start.take(point) + k)
         below = None if lim is None else lim.take(point)
-        z, hit = _hits(self._rows.take(t, axis=0), q.take(point, axis=0), below)
+        z, hit = _hits(self._rows.take(t, axis=1), x.take(point), y.take(point), below)
         if self.headroom > 0:
             hit = self._standable(z, hit, point, counts, self._depth.take(t))
             z = np.where(hit, z, -np.inf)
-        best_z = np.full(len(q), -np.inf)
+        best_z = np.full(len(x), -np.inf)
         has = counts > 0  # candidates are grouped by point, in order: reduce each group
         if has.any():
             best_z[has] = np.maximum.reduceat(z, first[has])
         if not winner:  # heights only: the winning triangle is for normals
             return best_z
-        best = np.full(len(q), -1)
+        best = np.full(len(x), -1)
         is_best = hit & (z == best_z.take(point))
         best[point[is_best]] = t[is_best]
         return best_z, best
@@ -336,12 +340,17 @@ class MeshTerrain(Terrain):
         return out
 
     def height(self, xy, below=None):
-        z = self._query(xy, below)
-        return np.where(np.isfinite(z), z, np.nan).reshape(np.shape(xy)[:-1])
+        xy = np.asarray(xy, float)
+        return self.height_at(xy[..., 0], xy[..., 1], below)
+
+    def height_at(self, x, y, below=None):
+        z = self._query(x, y, below)
+        return np.where(np.isfinite(z), z, np.nan).reshape(np.shape(x))
 
     def normal(self, xy, below=None):
         """Unit normal (..., 3) of the triangle `height` finds, NaN where there is none."""
-        _, winner = self._query(xy, below, winner=True)
+        xy = np.asarray(xy, float)
+        _, winner = self._query(xy[..., 0], xy[..., 1], below, winner=True)
         n = np.where((winner >= 0)[:, None], self.normals[np.maximum(winner, 0)], np.nan)
         return n.reshape(np.shape(xy)[:-1] + (3,))
 
@@ -414,8 +423,9 @@ def _wall_strips(tri, surfaces, bounds, low):
 
 
 def _barycentric_rows(tri):
-    """Per triangle one row (corner a, the rows turning (p - a) into (u, v), z at a and its
-    rises along both edges). The caller keeps |normal z| away from zero, so the projected
+    """(9, T): per triangle one column (corner a, the rows turning (p - a) into (u, v), z at a
+    and its rises along both edges), stored row by row so a gather of candidates gives each
+    component contiguous. The caller keeps |normal z| away from zero, so the projected
     determinant is too."""
     a = tri[:, 0, :2]
     v0, v1 = tri[:, 1, :2] - a, tri[:, 2, :2] - a
@@ -433,18 +443,18 @@ def _barycentric_rows(tri):
             z[:, 2] - z[:, 0],
         ]
     )
-    return rows
+    return np.ascontiguousarray(rows.T)
 
 
-def _hits(r, q, lim):
-    """(z or -inf, hit) of points q (..., 2) against candidate rows r (..., 9) of
+def _hits(r, x, y, lim):
+    """(z or -inf, hit) of points (x, y) against candidate columns r (9, ...) of
     `_barycentric_rows`, broadcast together; `lim` (broadcast) drops hits above it."""
-    px, py = q[..., 0] - r[..., 0], q[..., 1] - r[..., 1]
-    u = px * r[..., 2] + py * r[..., 3]
-    v = px * r[..., 4] + py * r[..., 5]
+    px, py = x - r[0], y - r[1]
+    u = px * r[2] + py * r[3]
+    v = px * r[4] + py * r[5]
     eps = 1e-9
     hit = (u >= -eps) & (v >= -eps) & (u + v <= 1 + eps)
-    z = r[..., 6] + u * r[..., 7] + v * r[..., 8]
+    z = r[6] + u * r[7] + v * r[8]
     if lim is not None:
         hit &= z <= lim + 1e-6
     return np.where(hit, z, -np.inf), hit
