@@ -15,6 +15,7 @@ they are (`Plan.problems`), never walked through.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -152,6 +153,8 @@ class _Steps:
         self.v0, self.T0 = gait.speed, gait.step_duration
         self.Lv = self.L0  # eq. 1's length at the current speed (ramped), before turns shorten it
         self.durations = [self.T0, self.T0]  # per footprint: the step that lands on it
+        self.threshold = math.radians(opts.turn_threshold_deg)
+        self._nominals, self._windows = {}, {}  # per step: what its look-ahead asks twice
 
     def walk(self):
         """Footprints until the route's end (or the first place no footprint fits)."""
@@ -170,6 +173,8 @@ class _Steps:
             self.z_of[k % 2] = sv.sides[side]["z"][sv.index(s_k)]
             self.s_prev_side[side] = s_k
             self.L_prev, self.s_prev, self.side, self.k = s_k - s_prev, s_k, 1 - side, k + 1
+            self._nominals.clear()
+            self._windows.clear()
             if final:
                 break
 
@@ -198,13 +203,16 @@ class _Steps:
         threshold by the heading change over the step (duration unchanged, §4.2)."""
         if k in self.overrides:
             return float(self.overrides[k])
+        key = (s_from, k, self.Lv)
+        if key in self._nominals:  # the look-ahead and the step's timing ask alike
+            return self._nominals[key]
         path, opts, L0 = self.path, self.opts, self.speed_length(s_from)
-        length = L0
-        thr = np.radians(opts.turn_threshold_deg)
+        length, h0, end = L0, path.heading(s_from), path.length
         for _ in range(4):  # fixed point: a shorter step turns less
-            turn = abs(float(path.heading(min(s_from + length, path.length)) - path.heading(s_from)))
-            target = L0 * max(opts.min_step, 1.0 - opts.turn_gain * max(0.0, turn - thr))
+            turn = abs(float(path.heading(min(s_from + length, end)) - h0))
+            target = L0 * max(opts.min_step, 1.0 - opts.turn_gain * max(0.0, turn - self.threshold))
             length = 0.5 * (length + target)
+        self._nominals[key] = length
         return length
 
     def _time_step(self, s_prev, s_k, k):
@@ -214,7 +222,7 @@ class _Steps:
         lv = self.speed_length(s_prev)
         turned = self.nominal(s_prev, k) / lv
         ramp = self.opts.speed_ramp
-        length = float(np.clip((s_k - s_prev) / turned, lv / ramp, lv * ramp))
+        length = min(max((s_k - s_prev) / turned, lv / ramp), lv * ramp)
         self.Lv = lv
         self.durations.append(self.T0 * self.L0 / length)
 
@@ -228,51 +236,68 @@ class _Steps:
         for at, speed in self.speeds:
             if s_from >= at:
                 v = speed
-        target = self.L0 * np.sqrt(v / self.v0)
+        target = self.L0 * math.sqrt(v / self.v0)
         ramp = self.opts.speed_ramp
-        return float(np.clip(target, self.Lv / ramp, self.Lv * ramp))
+        return min(max(target, self.Lv / ramp), self.Lv * ramp)
 
     def snap(self, target, side, s_prev, s_same, z_prev, z_same):
         """Nearest acceptable route position to `target` for a foot on `side`, or None."""
+        window = self._window(side, s_prev, s_same, z_prev, z_same)
+        if window is None:
+            return None
+        i0, i1, ok, cand, s_cand = window
+        # the candidate nearest the target, the earlier one of two as near (as argmin would)
+        n = int(np.searchsorted(s_cand, target))
+        if n == len(cand) or (n > 0 and abs(s_cand[n - 1] - target) <= abs(s_cand[n] - target)):
+            n -= 1
+        best = cand[n]
+        # inside a run of acceptable samples the exact target is acceptable too
+        it = math.floor(target / self.opts.sample_spacing)
+        if i0 <= it < i1 and best in (it, it + 1) and ok[it - i0] and ok[it + 1 - i0]:
+            return float(target)
+        return float(self.sv.s[best])
+
+    def _window(self, side, s_prev, s_same, z_prev, z_same):
+        """The survey samples i0..i1 a foot on `side` may land on from there, as (i0, i1, ok,
+        the samples where ok, their route positions), `ok` where a sample is of the most
+        preferred kind among the reachable ones (survey: wholly on one plane with room behind
+        the heel to land, on one plane, overhanging with room, ...); None where none is.
+        Kept for the step: its target and its look-ahead ask for the same window."""
+        key = (side, s_prev, s_same, z_prev, z_same, self.Lv)
+        if key in self._windows:
+            return self._windows[key]
         sv, opts, L0 = self.sv, self.opts, self.Lv
-        d = sv.sides[side]
         lo = max(s_prev - 0.1 * L0, s_same + 0.15 * L0)  # each foot advances: no endless loop
         hi = min(self.path.length, s_prev + opts.max_step * L0)
         i0, i1 = sv.index(lo), sv.index(hi)
-        if i1 < i0:
-            return None
-        j = np.arange(i0, i1 + 1)
-        # the most preferred kind of footprint among the reachable samples (survey: wholly on
-        # one plane with room behind the heel to land, on one plane, overhanging with room, ...)
-        kind = np.where(
-            self._reachable(d, j, s_prev, s_same, z_prev, z_same, i1), d["preference"][i0 : i1 + 1], 4
-        )
-        first = kind.min()
-        if first == 4:
-            return None
-        ok = kind == first
-        cand = j[ok]
-        best = cand[np.argmin(np.abs(sv.s[cand] - target))]
-        # inside a run of acceptable samples the exact target is acceptable too
-        it = int(np.floor(target / opts.sample_spacing))
-        if i0 <= it < i1 and best in (it, it + 1) and ok[it - i0] and ok[it + 1 - i0]:
-            return float(target)
-        return float(sv.s[best])
+        window = None
+        if i1 >= i0:
+            d = sv.sides[side]
+            reach = self._reachable(d, i0, i1, s_prev, s_same, z_prev, z_same)
+            kind = np.where(reach, d["preference"][i0 : i1 + 1], 4)
+            first = kind.min()
+            if first < 4:
+                ok = kind == first
+                cand = np.flatnonzero(ok) + i0
+                window = (i0, i1, ok, cand, sv.s[cand])
+        self._windows[key] = window
+        return window
 
-    def _reachable(self, d, j, s_prev, s_same, z_prev, z_same, i1):
-        """Which survey samples j a foot can step to: within the rise limit of the other foot,
-        one riser at a time, nothing too high in the swing foot's lane."""
+    def _reachable(self, d, i0, i1, s_prev, s_same, z_prev, z_same):
+        """Which survey samples i0..i1 a foot can step to: within the rise limit of the other
+        foot, one riser at a time, nothing too high in the swing foot's lane."""
         sv, max_rise = self.sv, self.max_rise
-        z = d["z"][j[0] : i1 + 1]  # j runs on to i1
+        z = d["z"][i0 : i1 + 1]
         ok = np.abs(z - z_prev) <= max_rise
         # one riser at a time, counted between the balls of the feet (the ball always rests on
         # the foot's support, even where a long foot overhangs a nosing)
-        ip, jb = sv.index(s_prev + sv.foot.ball), sv.at_ball[j[0] : i1 + 1]
-        ok &= (sv.up[jb] - sv.up[ip] <= 1) & (sv.down[jb] - sv.down[ip] <= 1)
-        # nothing in the swing foot's lane higher than it can step over
+        ip = sv.index(s_prev + sv.foot.ball)
+        ok &= sv.up_at_ball[i0 : i1 + 1] <= sv.up[ip] + 1
+        ok &= sv.down_at_ball[i0 : i1 + 1] <= sv.down[ip] + 1
+        # nothing in the swing foot's lane higher than it can step over (i0 >= isame: each
+        # foot advances)
         isame = sv.index(s_same)
-        lane_run = np.maximum.accumulate(d["lane_low"][isame : i1 + 1])
-        peak = lane_run[j - isame]
+        peak = np.maximum.accumulate(d["lane_low"][isame : i1 + 1])[i0 - isame :]
         ok &= peak - np.maximum(z_same, z) <= max_rise
         return ok
 
