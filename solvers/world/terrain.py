@@ -128,6 +128,7 @@ class MeshTerrain(Terrain):
     CHUNK = 16384  # query points per pass: the per-candidate arrays stay a few MiB
     MAX_CELLS = 1_000_000  # the grid coarsens rather than grow past this
     FINE, FINE_CELLS = 0.1, 100_000  # m, cells: see __init__
+    SUB = 4  # a cell whose points do not all have one height is divided SUB x SUB (_examine)
 
     def __init__(
         self,
@@ -165,15 +166,40 @@ class MeshTerrain(Terrain):
         extent = hi.max(axis=0) + 1e-6 - self.origin
         if cell is None:  # about four triangles' worth of area per cell, within sane bounds,
             # and no coarser than FINE while that stays within FINE_CELLS: most cells of a floor
-            # or a tread are then level, or inside one triangle (_level_cells)
+            # or a tread are then of one height (_constants)
             cell = float(np.clip(np.sqrt(np.prod(extent) / len(tri)) * 0.7, 0.02, 0.25))
             cell = min(cell, max(self.FINE, float(np.sqrt(np.prod(extent) / self.FINE_CELLS))))
         self.cell = max(cell, float(np.sqrt(np.prod(extent) / self.MAX_CELLS)))
         self.shape = np.maximum(np.ceil(extent / self.cell).astype(int), 1)
+        self._edges = _edge_planes(tri[:, :, :2])
         self._bucket(lo, hi)
         self._rows = _barycentric_rows(tri)
         self._depth = depth
-        self._level_cells()
+        self._one_heights()
+
+    def _one_heights(self):
+        """The tables of `_constants`, and the cells' and sub-cells' heights, empty: each cell
+        is examined when a query first reaches it (`_examine`)."""
+        corners_z = self.triangles[:, :, 2]
+        self._flat = np.all(corners_z == corners_z[:, :1], axis=1)
+        xy = self.triangles[:, :, :2]
+        t_lo, t_hi = xy.min(axis=1), xy.max(axis=1)
+        margin = 1e-6 + 2e-9 * (t_hi - t_lo).max(axis=1)  # past a hit's tolerance on any triangle
+        normals, offsets = self._edges
+        self._planes = (
+            t_lo.T.copy(),
+            t_hi.T.copy(),
+            margin,
+            normals.transpose(1, 2, 0).copy(),
+            offsets.T.copy(),
+        )
+        n_cells = len(self._cell_start) - 1
+        self._cell_const = np.full(n_cells + 1, np.nan)  # a cell's one height, or NaN
+        self._cell_const[-1] = -np.inf  # past the last cell: nothing
+        self._known = np.zeros(n_cells + 1, bool)
+        self._known[-1] = True
+        self._sub_block = np.full(n_cells + 1, -1)  # cell -> its row of _sub_const, -1: undivided
+        self._sub_const = np.empty((0, self.SUB * self.SUB))
 
     def _bucket(self, lo, hi):
         """Candidate lists: the triangles that touch each grid cell (those whose bounding box
@@ -187,7 +213,7 @@ class MeshTerrain(Terrain):
         cx = i0[tri_id, 0] + local % nx[tri_id]
         cy = i0[tri_id, 1] + local // nx[tri_id]
         corner = self.origin + self.cell * np.stack([cx, cy], -1)
-        normals, offsets = _edge_planes(self.triangles[:, :, :2])
+        normals, offsets = self._edges
         spans = (counts > 1)[tri_id]  # a triangle within one cell touches it
         keep = np.ones(len(tri_id), bool)
         keep[spans] = _touches(normals[tri_id[spans]], offsets[tri_id[spans]], corner[spans], self.cell)
@@ -196,71 +222,132 @@ class MeshTerrain(Terrain):
         self._cell_tris = tri_id[order]
         self._cell_start = np.searchsorted(cell_id[order], np.arange(self.shape[0] * self.shape[1] + 1))
 
-    def _level_cells(self):
-        """Per cell (and the empty one past the last) the height `z` of its candidates where
-        they are all level at one height (a floor, a tread), else NaN, and `full` where one of
-        them covers the whole cell. Over a level cell a point's height is that z if any
-        candidate holds it (no storeys to choose between), over a full one without a test."""
-        n_cells = len(self._cell_start) - 1
-        corners_z = self.triangles[:, :, 2]
-        flat = np.all(corners_z == corners_z[:, :1], axis=1)
-        cell = np.repeat(np.arange(n_cells), np.diff(self._cell_start))
-        z = corners_z[self._cell_tris, 0]
-        lo = np.full(n_cells + 1, np.inf)
-        hi = np.full(n_cells + 1, -np.inf)
-        np.minimum.at(lo, cell, np.where(flat[self._cell_tris], z, -np.inf))
-        np.maximum.at(hi, cell, np.where(flat[self._cell_tris], z, np.inf))
-        self._cell_z = np.where(lo == hi, lo, np.nan)
-        ix, iy = np.divmod(cell, self.shape[1])
-        corner = self.origin + self.cell * np.stack([ix, iy], -1)
-        rows = self._rows[:, self._cell_tris]
-        inside = np.ones(len(cell), bool)
-        for dx, dy in ((0, 0), (1, 0), (0, 1), (1, 1)):  # a corner strictly within: no tolerance
-            px, py = (corner + self.cell * np.array([dx, dy])).T - rows[:2]
-            u = px * rows[2] + py * rows[3]
-            v = px * rows[4] + py * rows[5]
-            inside &= (u >= 0) & (v >= 0) & (u + v <= 1)
-        full = np.zeros(n_cells + 1, bool)
-        full[cell[inside]] = True
-        self._cell_full = full & np.isfinite(self._cell_z)
+    def _constants(self, cells, sub):
+        """(len(cells), sub * sub) the one height (-inf: none) every point of each cell's
+        sub-cells has, or NaN where points may differ. A sub-cell has one height where each
+        candidate touching it is level and either covers it whole (its corners strictly
+        within: no tolerance) or stands at the height and depth of one that does: every point
+        then hits those same heights, so its height is that of the sub-cell's centre (tested
+        as any point is), or of its one candidate. A sub-cell no candidate touches has none.
+        Computed on the flat list of (cell, candidate, sub-cell) rows."""
+        n, k = len(cells), sub * sub
+        owner, tri = self._pairs(cells)
+        z = self.triangles[tri, 0, 2]
+        twin_of = _groups(owner, z, self._depth.take(tri))  # the same cell, height and depth
+        ix, iy = np.divmod(cells, self.shape[1])
+        gx, gy = self._lattice(0, ix, sub), self._lattice(1, iy, sub)  # (n, sub + 1) edges
+        inside = self._corners_inside(owner, tri, gx, gy)  # (P * (sub + 1) ** 2,)
+        pair, s = np.divmod(np.arange(len(tri) * k), k)  # rows; s = a * sub + b
+        a, b, o, t = s // sub, s % sub, owner.take(pair), tri.take(pair)
+        touch = self._touching(t, gx[o, a], gx[o, a + 1], gy[o, b], gy[o, b + 1])
+        corner = (pair * (sub + 1) + a) * (sub + 1) + b  # of the sub-cell's first corner
+        cover = touch & inside.take(corner) & inside.take(corner + sub + 1)
+        cover &= inside.take(corner + 1) & inside.take(corner + sub + 2)
+        group, twin_group = o * k + s, twin_of.take(pair) * k + s  # (cell, sub-cell)
+        twin = np.bincount(twin_group, cover, (twin_of.max(initial=0) + 1) * k).take(twin_group) > 0
+        bad = np.bincount(group, touch & ~(self._flat.take(t) & (cover | twin)), n * k) > 0
+        one = ~bad & (np.bincount(group, cover, n * k) > 0)
+        touching = np.bincount(group, touch, n * k)
+        out = np.where(touching > 0, np.nan, -np.inf)
+        alone = one & (touching == 1)
+        out[alone] = np.bincount(group, touch * z.take(pair), n * k)[alone]
+        many = np.nonzero(one & (touching > 1))[0]
+        if len(many):
+            c, a, b = many // k, many % k // sub, many % sub
+            cx, cy = 0.5 * (gx[c, a] + gx[c, a + 1]), 0.5 * (gy[c, b] + gy[c, b + 1])
+            out[many] = self._in_chunks(cx, cy, None, cells.take(c), False)  # at their centres
+        return out.reshape(n, k)
+
+    def _pairs(self, cells):
+        """(cell's row in `cells`, candidate triangle) of every candidate of `cells`."""
+        start = self._cell_start.take(cells)
+        counts = self._cell_start.take(cells + 1) - start
+        owner = np.repeat(np.arange(len(cells)), counts)
+        first = np.cumsum(counts) - counts
+        return owner, self._cell_tris.take(np.arange(len(owner)) - np.repeat(first - start, counts))
+
+    def _lattice(self, axis, i, sub):
+        """(len(i), sub + 1) coordinates on `axis` of the sub-cell edges of cell indices `i`."""
+        return self.origin[axis] + self.cell * (i[:, None] + np.arange(sub + 1) / sub)
+
+    def _corners_inside(self, owner, tri, gx, gy):
+        """(P * (sub + 1) ** 2,) whether each sub-cell corner of the pair's cell lies strictly
+        within the pair's triangle (no tolerance): a sub-cell whose four corners do lies
+        wholly within it (a triangle is convex)."""
+        m = gx.shape[1]
+        pair, corner = np.divmod(np.arange(len(tri) * m * m), m * m)
+        o = owner.take(pair)
+        r = self._rows.take(tri.take(pair), axis=1)
+        px, py = gx[o, corner // m] - r[0], gy[o, corner % m] - r[1]
+        u, v = px * r[2] + py * r[3], px * r[4] + py * r[5]
+        return (u >= 0) & (v >= 0) & (u + v <= 1)
+
+    def _touching(self, tri, x_lo, x_hi, y_lo, y_hi):
+        """(P,) whether each candidate triangle may touch its box [x_lo, x_hi] x [y_lo, y_hi]
+        grown by a margin past the reach of a hit's tolerance: their bounding boxes overlap
+        and no edge of the triangle has the whole box outside (as _touches)."""
+        t_lo, t_hi, margin, normals, offsets = (v.take(tri, axis=-1) for v in self._planes)
+        x_lo, x_hi, y_lo, y_hi = x_lo - margin, x_hi + margin, y_lo - margin, y_hi + margin
+        ok = (t_hi[0] >= x_lo) & (t_lo[0] <= x_hi) & (t_hi[1] >= y_lo) & (t_lo[1] <= y_hi)
+        for e in range(3):
+            nx, ny = normals[e, 0], normals[e, 1]
+            ok &= np.maximum(nx * x_lo, nx * x_hi) + np.maximum(ny * y_lo, ny * y_hi) >= offsets[e]
+        return ok
 
     def _query(self, x, y, below=None, winner=False):
-        """Highest hit z (or -inf) per query point (x, y components, one shape); with
-        `winner`, (z, its triangle or -1). Flat, CHUNK points at a time."""
+        """Highest standable hit z (or -inf) per query point (x, y components, one shape);
+        with `winner`, (z, its triangle or -1): the one height of the point's cell or sub-cell
+        where it has one (`_constants`), else every candidate of its cell tested (`_tested`)."""
         shape = np.shape(x)
         x, y = np.asarray(x, float).reshape(-1), np.asarray(y, float).reshape(-1)
-        lim = None if below is None else np.broadcast_to(np.asarray(below, float), shape).reshape(-1)
+        cid, fx, fy = self._cells(x, y)
+        if winner or below is not None:
+            lim = None if below is None else np.broadcast_to(np.asarray(below, float), shape).reshape(-1)
+            return self._in_chunks(x, y, lim, cid, winner)
+        new = ~self._known.take(cid)
+        if new.any():
+            reached = np.zeros(len(self._known), bool)
+            reached[cid[new]] = True  # the cells, without sorting the points
+            self._examine(np.nonzero(reached)[0])
+        best = self._cell_const.take(cid)
+        some = np.nonzero(np.isnan(best))[0]
+        if len(some):
+            best[some] = self._sub_heights(fx.take(some), fy.take(some), cid.take(some))
+            other = some[np.isnan(best.take(some))]
+            if len(other):
+                best[other] = self._in_chunks(x.take(other), y.take(other), None, cid.take(other), False)
+        return best
+
+    def _in_chunks(self, x, y, lim, cid, winner):
+        """`_tested`, CHUNK points at a time."""
         if len(x) <= self.CHUNK:
-            return self._query_chunk(x, y, lim, winner)
+            return self._tested(x, y, lim, cid, winner)
         pieces = [slice(i, i + self.CHUNK) for i in range(0, len(x), self.CHUNK)]
-        parts = [self._query_chunk(x[p], y[p], None if lim is None else lim[p], winner) for p in pieces]
+        parts = [self._tested(x[p], y[p], None if lim is None else lim[p], cid[p], winner) for p in pieces]
         if not winner:
             return np.concatenate(parts)
         return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
 
-    def _query_chunk(self, x, y, lim, winner):
-        """The highest standable hit per point: over level cells (`_level_cells`) the cell's
-        height where a candidate holds the point, elsewhere every candidate tested (`_tested`)."""
-        cid = self._cells(x, y)
-        if winner:
-            return self._tested(x, y, lim, cid, True)
-        z = self._cell_z.take(cid)
-        best = np.full(len(x), -np.inf)
-        full = self._cell_full.take(cid)
-        best[full] = z[full]
-        level = np.nonzero(np.isfinite(z) & ~full)[0]
-        if len(level):
-            best[level] = self._level(x.take(level), y.take(level), cid.take(level), z.take(level))
-        other = np.nonzero(np.isnan(z))[0]
-        if len(other):
-            lim_other = _take(lim, other)
-            best[other] = self._tested(x.take(other), y.take(other), lim_other, cid.take(other), False)
-        if lim is not None:
-            best[(best > lim + 1e-6) & ~np.isnan(z)] = -np.inf  # a level surface above `below`
-        return best
+    def _examine(self, cells):
+        """The one heights of `cells`, and of the SUB x SUB sub-cells of those without one,
+        made once: only for cells the queries reach."""
+        one = self._constants(cells, 1)[:, 0]
+        self._cell_const[cells], self._known[cells] = one, True
+        split = cells[np.isnan(one)]
+        if len(split):
+            self._sub_block[split] = len(self._sub_const) + np.arange(len(split))
+            self._sub_const = np.concatenate([self._sub_const, self._constants(split, self.SUB)])
+
+    def _sub_heights(self, fx, fy, cid):
+        """The one height of each point's sub-cell (its cell examined), or NaN; `fx`, `fy`
+        its place in cells (`_cells`)."""
+        sx = ((fx - fx.astype(np.int64)) * self.SUB).astype(np.int64)  # exact: a power of two
+        sy = ((fy - fy.astype(np.int64)) * self.SUB).astype(np.int64)
+        return self._sub_const[self._sub_block.take(cid), sx * self.SUB + sy]
 
     def _cells(self, x, y):
-        """Grid cell of each point; points off the grid get the empty cell past the last."""
+        """Grid cell of each point (points off the grid get the empty cell past the last),
+        and its place in cells along x and y."""
         fx = (x - self.origin[0]) / self.cell  # as _bucket divides
         fy = (y - self.origin[1]) / self.cell
         ix, iy = fx.astype(np.int64), fy.astype(np.int64)  # truncated: a point before the grid
@@ -268,27 +355,11 @@ class MeshTerrain(Terrain):
         ix *= self.shape[1]
         ix += iy
         ix[~inside] = len(self._cell_start) - 1  # past the last cell: no candidates
-        return ix
-
-    def _level(self, x, y, cid, z):
-        """Heights of points over level cells: the cell's `z` where any candidate holds the
-        point (tested one candidate at a time, the points still unheld), else -inf."""
-        start = self._cell_start.take(cid)
-        counts = self._cell_start.take(cid + 1) - start
-        out = np.full(len(x), -np.inf)
-        todo = np.arange(len(x))
-        for k in range(int(counts.max(initial=0))):
-            todo = todo[counts.take(todo) > k]
-            if not len(todo):
-                break
-            t = self._cell_tris.take(start.take(todo) + k)
-            held = _hits(self._rows.take(t, axis=1), x.take(todo), y.take(todo), None)[1]
-            out[todo[held]] = z.take(todo[held])
-            todo = todo[~held]
-        return out
+        return ix, fx, fy
 
     def _tested(self, x, y, lim, cid, winner):
-        """_query_chunk testing every candidate of each point's cell."""
+        """The height (and with `winner` the triangle) of each point, testing every candidate
+        of its cell."""
         start = self._cell_start.take(cid)
         counts = self._cell_start.take(cid + 1, mode="clip") - start
         first = np.cumsum(counts) - counts
@@ -316,16 +387,22 @@ class MeshTerrain(Terrain):
         from its foot to its top) in the `headroom` above it. Where several such storeys lie
         over one point (a floor under a ceiling or a bridge deck), the one nearest `level`
         (the route's height), or else the highest."""
-        start = np.cumsum(counts) - counts
-        many = np.nonzero(np.bincount(point[hit], minlength=len(counts)) > 1)[0]
-        if len(many) == 0:
+        hits = np.bincount(point[hit], minlength=len(counts))
+        rows = np.nonzero(hit & (hits.take(point) > 1))[0]  # of points hit more than once,
+        if len(rows) == 0:  # grouped by point: one row per storey in a (point, storey) table
             return hit
-        width = int(counts[many].max())
-        col = np.arange(width)
-        idx = np.minimum(start[many, None] + col, len(z) - 1)
-        real = (col < counts[many, None]) & hit[idx]
-        top = np.where(real, z[idx], -np.inf)
-        foot = np.where(real, top - depth[idx], np.inf)
+        owner = point.take(rows)
+        new = np.ones(len(rows), bool)
+        new[1:] = owner[1:] != owner[:-1]
+        group = np.cumsum(new) - 1
+        first = np.nonzero(new)[0]
+        col = np.arange(len(rows)) - first.take(group)
+        shape = (len(first), int(col.max()) + 1)
+        real = np.zeros(shape, bool)
+        real[group, col] = True
+        top, foot = np.full(shape, -np.inf), np.full(shape, np.inf)
+        top[group, col] = z.take(rows)
+        foot[group, col] = z.take(rows) - depth.take(rows)
         over = top[:, None, :] > top[:, :, None] + 1e-6  # [point, storey, other]: above it
         above = over & (foot[:, None, :] < top[:, :, None] + self.headroom)
         free = real & ~above.any(axis=2)
@@ -336,7 +413,7 @@ class MeshTerrain(Terrain):
         chosen = free & (rank == rank.max(axis=1, keepdims=True))
         chosen &= top == np.where(chosen, top, -np.inf).max(axis=1, keepdims=True)
         out = hit.copy()
-        out[idx[real]] = chosen[real]
+        out[rows] = chosen[group, col]
         return out
 
     def height(self, xy, below=None):
@@ -353,6 +430,19 @@ class MeshTerrain(Terrain):
         _, winner = self._query(xy[..., 0], xy[..., 1], below, winner=True)
         n = np.where((winner >= 0)[:, None], self.normals[np.maximum(winner, 0)], np.nan)
         return n.reshape(np.shape(xy)[:-1] + (3,))
+
+
+def _groups(*keys):
+    """(N,) a group number per row, the same where every key (arrays of N) is."""
+    order = np.lexsort(keys[::-1])
+    new = np.zeros(len(order), bool)
+    new[:1] = True
+    for key in keys:
+        ordered = key.take(order)
+        new[1:] |= ordered[1:] != ordered[:-1]
+    groups = np.empty(len(order), np.int64)
+    groups[order] = np.cumsum(new) - 1
+    return groups
 
 
 def _take(values, rows):

@@ -76,32 +76,53 @@ def test_mesh_ground_is_where_a_walker_can_stand():
     assert roof.height(np.array([[1.0, 0.0]]))[0] == 2.7  # a route drawn on the roof walks it
 
 
+def _closed_box(x0, x1, y0, y1, z0, z1):
+    """The 12 triangles of a box, as a modeller makes a step or a crate: top, bottom and sides."""
+    v = [(x, y, z) for x in (x0, x1) for y in (y0, y1) for z in (z0, z1)]
+    faces = [(0, 2, 6, 4), (1, 5, 7, 3), (0, 4, 5, 1), (2, 3, 7, 6), (0, 1, 3, 2), (4, 6, 7, 5)]
+    return [[v[a], v[b], v[c]] for a, b, c, _ in faces] + [[v[a], v[c], v[d]] for a, _, c, d in faces]
+
+
 def test_level_cells_answer_as_testing_every_triangle():
-    """Over cells whose triangles are all level at one height (floors, treads) a query takes the
-    cell's height where a triangle holds the point, without the full test; the heights are those
-    of testing every candidate, bit for bit, at random points, grid corners and on edges, with a
-    hole, a ramp, a box and a ceiling in the mesh, and with `below`."""
+    """Over cells and sub-cells whose points all have one height (floors, treads, the top of a
+    box on a floor) a query takes that height without the full test; the heights are those of
+    testing every candidate, bit for bit, at random points, grid and sub-cell corners and on
+    edges, with a hole, a ramp, a box, closed boxes standing on the floor (bottoms on it, sides
+    as walls) and a ceiling in the mesh, and with `below`."""
     hole = _quad(-2, 1, -1, 1, 0.0) + _quad(1.5, 3, -1, 1, 0.0)  # a 0.5 m gap at x 1..1.5
     ramp = [[(3, -1, 0), (5, -1, 0.3), (5, 1, 0.3)], [(3, -1, 0), (5, 1, 0.3), (3, 1, 0)]]
     box = _quad(0.2, 0.6, -0.2, 0.2, 0.15)
     ceiling = _quad(-2, 0, -1, 1, 2.4)
+    steps = _closed_box(9.0, 9.31, -0.8, 0.8, 0.0, 0.17) + _closed_box(9.31, 9.62, -0.8, 0.8, 0.0, 0.9)
+    floor = _quad(9.0, 11.0, -1, 1, 0.0)
     tris = np.array(
-        stairs_triangles(start=(6.0, 0.0), width=2.0, floor=(5.0, 9.0)).tolist() + hole + ramp + box + ceiling
+        stairs_triangles(start=(6.0, 0.0), width=2.0, floor=(5.0, 9.0)).tolist()
+        + hole
+        + ramp
+        + box
+        + ceiling
+        + steps
+        + floor
     )
     mesh = MeshTerrain(tris, headroom=1.75, level=0.0)
-    assert np.isfinite(mesh._cell_z).mean() > 0.5 and mesh._cell_full.any()  # the fast paths run
     tested = MeshTerrain(tris, headroom=1.75, level=0.0)
-    tested._cell_z[:] = np.nan  # every cell tested candidate by candidate
+    tested._cell_const[:-1] = np.nan  # every cell and sub-cell tested candidate by candidate
+    tested._constants = lambda cells, sub: np.full((len(cells), sub * sub), np.nan)
     rng = np.random.default_rng(7)
     q = np.concatenate(
         [
-            np.stack([rng.uniform(-2.5, 9.5, 50000), rng.uniform(-1.2, 1.2, 50000)], 1),
-            mesh.origin + mesh.cell * np.stack(np.meshgrid(np.arange(120), np.arange(25)), -1).reshape(-1, 2),
+            np.stack([rng.uniform(-2.5, 11.5, 60000), rng.uniform(-1.2, 1.2, 60000)], 1),
+            mesh.origin
+            + mesh.cell / mesh.SUB * np.stack(np.meshgrid(np.arange(500), np.arange(100)), -1).reshape(-1, 2),
             np.stack([np.full(200, 1.0), np.linspace(-1, 1, 200)], 1),  # the hole's rim
-            np.stack([np.linspace(-2, 9, 200), np.linspace(-1, 1, 200)], 1),  # across the diagonals
+            np.stack([np.linspace(-2, 11, 400), np.linspace(-1, 1, 400)], 1),  # across the diagonals
+            np.stack([np.linspace(8.9, 9.8, 400), np.full(400, 0.8)], 1),  # along a box side
         ]
     )
     below = rng.uniform(-0.1, 2.0, len(q))
     for lim in (None, below):
         assert np.array_equal(mesh.height(q, lim), tested.height(q, lim), equal_nan=True)
+    examined = mesh._known[:-1]
+    assert examined.mean() > 0.5 and np.isfinite(mesh._cell_const[:-1][examined]).mean() > 0.5  # fast paths
+    assert np.isfinite(mesh._sub_const).any()  # and so did the sub-cells of the others
     assert np.isnan(mesh.height(np.array([[1.25, 0.0]])))[0]  # the gap has no ground
