@@ -200,6 +200,8 @@ class MeshTerrain(Terrain):
         self._known[-1] = True
         self._sub_block = np.full(n_cells + 1, -1)  # cell -> its row of _sub_const, -1: undivided
         self._sub_const = np.empty((0, self.SUB * self.SUB))
+        self._sub_tris = np.empty(0, np.int64)  # the candidates that touch each sub-cell
+        self._sub_begin, self._sub_count = np.empty(0, np.int64), np.empty(0, np.int64)  # of one
 
     def _bucket(self, lo, hi):
         """Candidate lists: the triangles that touch each grid cell (those whose bounding box
@@ -229,7 +231,8 @@ class MeshTerrain(Terrain):
         within: no tolerance) or stands at the height and depth of one that does: every point
         then hits those same heights, so its height is that of the sub-cell's centre (tested
         as any point is), or of its one candidate. A sub-cell no candidate touches has none.
-        Computed on the flat list of (cell, candidate, sub-cell) rows."""
+        Also the candidates touching each sub-cell without one height, as (sub-cell, triangle)
+        rows. Computed on the flat list of (cell, candidate, sub-cell) rows."""
         n, k = len(cells), sub * sub
         owner, tri = self._pairs(cells)
         z = self.triangles[tri, 0, 2]
@@ -256,7 +259,8 @@ class MeshTerrain(Terrain):
             c, a, b = many // k, many % k // sub, many % sub
             cx, cy = 0.5 * (gx[c, a] + gx[c, a + 1]), 0.5 * (gy[c, b] + gy[c, b + 1])
             out[many] = self._in_chunks(cx, cy, None, cells.take(c), False)  # at their centres
-        return out.reshape(n, k)
+        keep = touch & np.isnan(out).take(group)
+        return out.reshape(n, k), group[keep], t[keep]
 
     def _pairs(self, cells):
         """(cell's row in `cells`, candidate triangle) of every candidate of `cells`."""
@@ -312,18 +316,30 @@ class MeshTerrain(Terrain):
         best = self._cell_const.take(cid)
         some = np.nonzero(np.isnan(best))[0]
         if len(some):
-            best[some] = self._sub_heights(fx.take(some), fy.take(some), cid.take(some))
-            other = some[np.isnan(best.take(some))]
-            if len(other):
-                best[other] = self._in_chunks(x.take(other), y.take(other), None, cid.take(other), False)
+            best[some], sub = self._sub_heights(fx.take(some), fy.take(some), cid.take(some))
+            tested = np.isnan(best.take(some))
+            other, sub = some[tested], sub[tested]
+            if len(other):  # tested on the candidates that touch their sub-cells
+                lists = (self._sub_begin.take(sub), self._sub_count.take(sub))
+                best[other] = self._in_chunks(x.take(other), y.take(other), None, None, False, lists)
         return best
 
-    def _in_chunks(self, x, y, lim, cid, winner):
+    def _in_chunks(self, x, y, lim, cid, winner, lists=None):
         """`_tested`, CHUNK points at a time."""
         if len(x) <= self.CHUNK:
-            return self._tested(x, y, lim, cid, winner)
+            return self._tested(x, y, lim, cid, winner, lists)
         pieces = [slice(i, i + self.CHUNK) for i in range(0, len(x), self.CHUNK)]
-        parts = [self._tested(x[p], y[p], None if lim is None else lim[p], cid[p], winner) for p in pieces]
+        parts = [
+            self._tested(
+                x[p],
+                y[p],
+                None if lim is None else lim[p],
+                None if cid is None else cid[p],
+                winner,
+                None if lists is None else (lists[0][p], lists[1][p]),
+            )
+            for p in pieces
+        ]
         if not winner:
             return np.concatenate(parts)
         return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
@@ -331,19 +347,26 @@ class MeshTerrain(Terrain):
     def _examine(self, cells):
         """The one heights of `cells`, and of the SUB x SUB sub-cells of those without one,
         made once: only for cells the queries reach."""
-        one = self._constants(cells, 1)[:, 0]
+        one = self._constants(cells, 1)[0][:, 0]
         self._cell_const[cells], self._known[cells] = one, True
         split = cells[np.isnan(one)]
         if len(split):
             self._sub_block[split] = len(self._sub_const) + np.arange(len(split))
-            self._sub_const = np.concatenate([self._sub_const, self._constants(split, self.SUB)])
+            heights, group, tris = self._constants(split, self.SUB)
+            self._sub_const = np.concatenate([self._sub_const, heights])
+            counts = np.bincount(group, minlength=heights.size)
+            begin = len(self._sub_tris) + np.cumsum(counts) - counts
+            self._sub_begin = np.concatenate([self._sub_begin, begin])
+            self._sub_count = np.concatenate([self._sub_count, counts])
+            self._sub_tris = np.concatenate([self._sub_tris, tris[np.argsort(group, kind="stable")]])
 
     def _sub_heights(self, fx, fy, cid):
-        """The one height of each point's sub-cell (its cell examined), or NaN; `fx`, `fy`
-        its place in cells (`_cells`)."""
+        """(the one height of each point's sub-cell or NaN, the sub-cell's number) of points
+        in examined cells without one height; `fx`, `fy` their place in cells (`_cells`)."""
         sx = ((fx - fx.astype(np.int64)) * self.SUB).astype(np.int64)  # exact: a power of two
         sy = ((fy - fy.astype(np.int64)) * self.SUB).astype(np.int64)
-        return self._sub_const[self._sub_block.take(cid), sx * self.SUB + sy]
+        sub = self._sub_block.take(cid) * (self.SUB * self.SUB) + sx * self.SUB + sy
+        return self._sub_const.reshape(-1).take(sub), sub
 
     def _cells(self, x, y):
         """Grid cell of each point (points off the grid get the empty cell past the last),
@@ -357,15 +380,19 @@ class MeshTerrain(Terrain):
         ix[~inside] = len(self._cell_start) - 1  # past the last cell: no candidates
         return ix, fx, fy
 
-    def _tested(self, x, y, lim, cid, winner):
+    def _tested(self, x, y, lim, cid, winner, lists=None):
         """The height (and with `winner` the triangle) of each point, testing every candidate
-        of its cell."""
-        start = self._cell_start.take(cid)
-        counts = self._cell_start.take(cid + 1, mode="clip") - start
+        of its cell `cid`, or of its sub-cell: `lists`, each point's (start, count) in
+        _sub_tris (every triangle that can hold a point of the sub-cell is there)."""
+        if lists is None:
+            start, source = self._cell_start.take(cid), self._cell_tris
+            counts = self._cell_start.take(cid + 1, mode="clip") - start
+        else:
+            (start, counts), source = lists, self._sub_tris
         first = np.cumsum(counts) - counts
         point = np.repeat(np.arange(len(x)), counts)
         k = np.arange(len(point)) - first.take(point)
-        t = self._cell_tris.take(start.take(point) + k)
+        t = source.take(start.take(point) + k)
         below = None if lim is None else lim.take(point)
         z, hit = _hits(self._rows.take(t, axis=1), x.take(point), y.take(point), below)
         if self.headroom > 0:

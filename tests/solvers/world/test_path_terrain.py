@@ -105,9 +105,12 @@ def test_level_cells_answer_as_testing_every_triangle():
         + floor
     )
     mesh = MeshTerrain(tris, headroom=1.75, level=0.0)
-    tested = MeshTerrain(tris, headroom=1.75, level=0.0)
-    tested._cell_const[:-1] = np.nan  # every cell and sub-cell tested candidate by candidate
-    tested._constants = lambda cells, sub: np.full((len(cells), sub * sub), np.nan)
+
+    def tested(q, lim):  # every candidate of the point's cell tested
+        x, y = q[:, 0], q[:, 1]
+        z = mesh._in_chunks(x, y, lim, mesh._cells(x, y)[0], False)
+        return np.where(np.isfinite(z), z, np.nan)
+
     rng = np.random.default_rng(7)
     q = np.concatenate(
         [
@@ -121,7 +124,7 @@ def test_level_cells_answer_as_testing_every_triangle():
     )
     below = rng.uniform(-0.1, 2.0, len(q))
     for lim in (None, below):
-        assert np.array_equal(mesh.height(q, lim), tested.height(q, lim), equal_nan=True)
+        assert np.array_equal(mesh.height(q, lim), tested(q, lim), equal_nan=True)
     examined = mesh._known[:-1]
     assert examined.mean() > 0.5 and np.isfinite(mesh._cell_const[:-1][examined]).mean() > 0.5  # fast paths
     assert np.isfinite(mesh._sub_const).any()  # and so did the sub-cells of the others
