@@ -129,6 +129,7 @@ class MeshTerrain(Terrain):
     MAX_CELLS = 1_000_000  # the grid coarsens rather than grow past this
     FINE, FINE_CELLS = 0.1, 100_000  # m, cells: see __init__
     SUB = 4  # a cell whose points do not all have one height is divided SUB x SUB (_examine)
+    ROWS = 1 << 18  # (cell, candidate, sub-cell) rows examined at once
 
     def __init__(
         self,
@@ -346,19 +347,27 @@ class MeshTerrain(Terrain):
 
     def _examine(self, cells):
         """The one heights of `cells`, and of the SUB x SUB sub-cells of those without one,
-        made once: only for cells the queries reach."""
+        made once: only for cells the queries reach; sub-cells about ROWS (cell, candidate,
+        sub-cell) rows at a time, so a dense mesh's examination stays a few tens of MiB."""
         one = self._constants(cells, 1)[0][:, 0]
         self._cell_const[cells], self._known[cells] = one, True
         split = cells[np.isnan(one)]
         if len(split):
-            self._sub_block[split] = len(self._sub_const) + np.arange(len(split))
-            heights, group, tris = self._constants(split, self.SUB)
-            self._sub_const = np.concatenate([self._sub_const, heights])
-            counts = np.bincount(group, minlength=heights.size)
-            begin = len(self._sub_tris) + np.cumsum(counts) - counts
-            self._sub_begin = np.concatenate([self._sub_begin, begin])
-            self._sub_count = np.concatenate([self._sub_count, counts])
-            self._sub_tris = np.concatenate([self._sub_tris, tris[np.argsort(group, kind="stable")]])
+            rows = np.cumsum(np.diff(self._cell_start).take(split)) * (self.SUB * self.SUB)
+            for part in np.split(split, np.searchsorted(rows, np.arange(self.ROWS, rows[-1], self.ROWS))):
+                self._divide(part)
+
+    def _divide(self, cells):
+        """The sub-cells of `cells`: their one heights, and the candidates touching those
+        without one."""
+        self._sub_block[cells] = len(self._sub_const) + np.arange(len(cells))
+        heights, group, tris = self._constants(cells, self.SUB)
+        self._sub_const = np.concatenate([self._sub_const, heights])
+        counts = np.bincount(group, minlength=heights.size)
+        begin = len(self._sub_tris) + np.cumsum(counts) - counts
+        self._sub_begin = np.concatenate([self._sub_begin, begin])
+        self._sub_count = np.concatenate([self._sub_count, counts])
+        self._sub_tris = np.concatenate([self._sub_tris, tris[np.argsort(group, kind="stable")]])
 
     def _sub_heights(self, fx, fy, cid):
         """(the one height of each point's sub-cell or NaN, the sub-cell's number) of points
