@@ -75,7 +75,9 @@ class Survey:
         dz = np.diff(np.nan_to_num(centre, nan=-10.0))
         self.up = np.concatenate([[0], np.cumsum(dz > opts.riser)])
         self.down = np.concatenate([[0], np.cumsum(dz < -opts.riser)])
-        self.up_at_ball, self.down_at_ball = self.up[self.at_ball], self.down[self.at_ball]
+        # the riser counts under the ball of a foot at each sample (int32: a long walk's memory)
+        self.up_at_ball = self.up.take(self.at_ball).astype(np.int32)
+        self.down_at_ball = self.down.take(self.at_ball).astype(np.int32)
 
     def serves(self, path: Path, terrain, foot: FootGeometry, opts: PlanOptions, lateral, toe_out) -> bool:
         """Whether this survey is the one those inputs would make: the same route and terrain

@@ -46,7 +46,7 @@ class Path:
             d = np.stack([np.convolve(np.pad(d[:, i], k, mode="edge"), kernel, "valid") for i in range(2)], 1)
         self._tangent = d / np.linalg.norm(d, axis=1, keepdims=True)
         self._point_tangent = None  # (4, N): x, y and the tangent, for to_world_xy
-        self._transposed, self._lists = {}, {}
+        self._transposed = {}
         self._heading = np.unwrap(np.arctan2(self._tangent[:, 1], self._tangent[:, 0]))
 
     @staticmethod
@@ -69,7 +69,7 @@ class Path:
             i = min(int(f), len(self.s) - 2)
             w = f - i
             if table.ndim == 1:  # as Python floats: a float, the same arithmetic, no numpy scalars
-                table = self._listed(table)
+                return table.item(i) * (1 - w) + table.item(i + 1) * w
             return table[i] * (1 - w) + table[i + 1] * w
         if table.ndim == 1:
             return self._blend(table, s)
@@ -89,13 +89,6 @@ class Path:
         hi *= w
         lo += hi
         return lo
-
-    def _listed(self, table):
-        """The Python list of a (N,) table, made once."""
-        found = self._lists.get(id(table))
-        if found is None or found[0] is not table:
-            found = self._lists[id(table)] = (table, table.tolist())
-        return found[1]
 
     def _columns(self, table):
         """The (k, N) transposed copy of a (N, k) table, made once."""
