@@ -68,6 +68,8 @@ class Path:
             f = min(max(float(s), 0.0), self.length) / self.spacing
             i = min(int(f), len(self.s) - 2)
             w = f - i
+            if table.ndim == 1:  # as Python floats: a float, the same arithmetic, no numpy scalars
+                return table.item(i) * (1 - w) + table.item(i + 1) * w
             return table[i] * (1 - w) + table[i + 1] * w
         if table.ndim == 1:
             return self._blend(table, s)

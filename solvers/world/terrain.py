@@ -19,6 +19,11 @@ class Terrain:
     def height(self, xy):
         raise NotImplementedError
 
+    def height_at(self, x, y):
+        """`height` of points given as their x and y components (arrays of one shape): the
+        survey's form, which `MeshTerrain` answers without stacking them into (..., 2)."""
+        return self.height(np.stack([x, y], -1))
+
 
 class Flat(Terrain):
     def __init__(self, z: float = 0.0):
@@ -123,6 +128,8 @@ class MeshTerrain(Terrain):
     CHUNK = 16384  # query points per pass: the per-candidate arrays stay a few MiB
     MAX_CELLS = 1_000_000  # the grid coarsens rather than grow past this
     FINE, FINE_CELLS = 0.1, 100_000  # m, cells: see __init__
+    SUB = 4  # a cell whose points do not all have one height is divided SUB x SUB (_examine)
+    ROWS = 1 << 18  # (cell, candidate, sub-cell) rows examined at once
 
     def __init__(
         self,
@@ -160,15 +167,42 @@ class MeshTerrain(Terrain):
         extent = hi.max(axis=0) + 1e-6 - self.origin
         if cell is None:  # about four triangles' worth of area per cell, within sane bounds,
             # and no coarser than FINE while that stays within FINE_CELLS: most cells of a floor
-            # or a tread are then level, or inside one triangle (_level_cells)
+            # or a tread are then of one height (_constants)
             cell = float(np.clip(np.sqrt(np.prod(extent) / len(tri)) * 0.7, 0.02, 0.25))
             cell = min(cell, max(self.FINE, float(np.sqrt(np.prod(extent) / self.FINE_CELLS))))
         self.cell = max(cell, float(np.sqrt(np.prod(extent) / self.MAX_CELLS)))
         self.shape = np.maximum(np.ceil(extent / self.cell).astype(int), 1)
+        self._edges = _edge_planes(tri[:, :, :2])
         self._bucket(lo, hi)
         self._rows = _barycentric_rows(tri)
         self._depth = depth
-        self._level_cells()
+        self._one_heights()
+
+    def _one_heights(self):
+        """The tables of `_constants`, and the cells' and sub-cells' heights, empty: each cell
+        is examined when a query first reaches it (`_examine`)."""
+        corners_z = self.triangles[:, :, 2]
+        self._flat = np.all(corners_z == corners_z[:, :1], axis=1)
+        xy = self.triangles[:, :, :2]
+        t_lo, t_hi = xy.min(axis=1), xy.max(axis=1)
+        margin = 1e-6 + 2e-9 * (t_hi - t_lo).max(axis=1)  # past a hit's tolerance on any triangle
+        normals, offsets = self._edges
+        self._planes = (
+            t_lo.T.copy(),
+            t_hi.T.copy(),
+            margin,
+            normals.transpose(1, 2, 0).copy(),
+            offsets.T.copy(),
+        )
+        n_cells = len(self._cell_start) - 1
+        self._cell_const = np.full(n_cells + 1, np.nan)  # a cell's one height, or NaN
+        self._cell_const[-1] = -np.inf  # past the last cell: nothing
+        self._known = np.zeros(n_cells + 1, bool)
+        self._known[-1] = True
+        self._sub_block = np.full(n_cells + 1, -1)  # cell -> its row of _sub_const, -1: undivided
+        self._sub_const = np.empty((0, self.SUB * self.SUB))
+        self._sub_tris = np.empty(0, np.int64)  # the candidates that touch each sub-cell
+        self._sub_begin, self._sub_count = np.empty(0, np.int64), np.empty(0, np.int64)  # of one
 
     def _bucket(self, lo, hi):
         """Candidate lists: the triangles that touch each grid cell (those whose bounding box
@@ -182,7 +216,7 @@ class MeshTerrain(Terrain):
         cx = i0[tri_id, 0] + local % nx[tri_id]
         cy = i0[tri_id, 1] + local // nx[tri_id]
         corner = self.origin + self.cell * np.stack([cx, cy], -1)
-        normals, offsets = _edge_planes(self.triangles[:, :, :2])
+        normals, offsets = self._edges
         spans = (counts > 1)[tri_id]  # a triangle within one cell touches it
         keep = np.ones(len(tri_id), bool)
         keep[spans] = _touches(normals[tri_id[spans]], offsets[tri_id[spans]], corner[spans], self.cell)
@@ -191,118 +225,195 @@ class MeshTerrain(Terrain):
         self._cell_tris = tri_id[order]
         self._cell_start = np.searchsorted(cell_id[order], np.arange(self.shape[0] * self.shape[1] + 1))
 
-    def _level_cells(self):
-        """Per cell (and the empty one past the last) the height `z` of its candidates where
-        they are all level at one height (a floor, a tread), else NaN, and `full` where one of
-        them covers the whole cell. Over a level cell a point's height is that z if any
-        candidate holds it (no storeys to choose between), over a full one without a test."""
-        n_cells = len(self._cell_start) - 1
-        corners_z = self.triangles[:, :, 2]
-        flat = np.all(corners_z == corners_z[:, :1], axis=1)
-        cell = np.repeat(np.arange(n_cells), np.diff(self._cell_start))
-        z = corners_z[self._cell_tris, 0]
-        lo = np.full(n_cells + 1, np.inf)
-        hi = np.full(n_cells + 1, -np.inf)
-        np.minimum.at(lo, cell, np.where(flat[self._cell_tris], z, -np.inf))
-        np.maximum.at(hi, cell, np.where(flat[self._cell_tris], z, np.inf))
-        self._cell_z = np.where(lo == hi, lo, np.nan)
-        ix, iy = np.divmod(cell, self.shape[1])
-        corner = self.origin + self.cell * np.stack([ix, iy], -1)
-        rows = self._rows[self._cell_tris]
-        inside = np.ones(len(cell), bool)
-        for dx, dy in ((0, 0), (1, 0), (0, 1), (1, 1)):  # a corner strictly within: no tolerance
-            px, py = (corner + self.cell * np.array([dx, dy]) - rows[:, :2]).T
-            u = px * rows[:, 2] + py * rows[:, 3]
-            v = px * rows[:, 4] + py * rows[:, 5]
-            inside &= (u >= 0) & (v >= 0) & (u + v <= 1)
-        full = np.zeros(n_cells + 1, bool)
-        full[cell[inside]] = True
-        self._cell_full = full & np.isfinite(self._cell_z)
+    def _constants(self, cells, sub):
+        """(len(cells), sub * sub) the one height (-inf: none) every point of each cell's
+        sub-cells has, or NaN where points may differ. A sub-cell has one height where each
+        candidate touching it is level and either covers it whole (its corners strictly
+        within: no tolerance) or stands at the height and depth of one that does: every point
+        then hits those same heights, so its height is that of the sub-cell's centre (tested
+        as any point is), or of its one candidate. A sub-cell no candidate touches has none.
+        Also the candidates touching each sub-cell without one height, as (sub-cell, triangle)
+        rows. Computed on the flat list of (cell, candidate, sub-cell) rows."""
+        n, k = len(cells), sub * sub
+        owner, tri = self._pairs(cells)
+        z = self.triangles[tri, 0, 2]
+        twin_of = _groups(owner, z, self._depth.take(tri))  # the same cell, height and depth
+        ix, iy = np.divmod(cells, self.shape[1])
+        gx, gy = self._lattice(0, ix, sub), self._lattice(1, iy, sub)  # (n, sub + 1) edges
+        inside = self._corners_inside(owner, tri, gx, gy)  # (P * (sub + 1) ** 2,)
+        pair, s = np.divmod(np.arange(len(tri) * k), k)  # rows; s = a * sub + b
+        a, b, o, t = s // sub, s % sub, owner.take(pair), tri.take(pair)
+        touch = self._touching(t, gx[o, a], gx[o, a + 1], gy[o, b], gy[o, b + 1])
+        corner = (pair * (sub + 1) + a) * (sub + 1) + b  # of the sub-cell's first corner
+        cover = touch & inside.take(corner) & inside.take(corner + sub + 1)
+        cover &= inside.take(corner + 1) & inside.take(corner + sub + 2)
+        group, twin_group = o * k + s, twin_of.take(pair) * k + s  # (cell, sub-cell)
+        twin = np.bincount(twin_group, cover, (twin_of.max(initial=0) + 1) * k).take(twin_group) > 0
+        bad = np.bincount(group, touch & ~(self._flat.take(t) & (cover | twin)), n * k) > 0
+        one = ~bad & (np.bincount(group, cover, n * k) > 0)
+        touching = np.bincount(group, touch, n * k)
+        out = np.where(touching > 0, np.nan, -np.inf)
+        alone = one & (touching == 1)
+        out[alone] = np.bincount(group, touch * z.take(pair), n * k)[alone]
+        many = np.nonzero(one & (touching > 1))[0]
+        if len(many):
+            c, a, b = many // k, many % k // sub, many % sub
+            cx, cy = 0.5 * (gx[c, a] + gx[c, a + 1]), 0.5 * (gy[c, b] + gy[c, b + 1])
+            out[many] = self._in_chunks(cx, cy, None, cells.take(c), False)  # at their centres
+        keep = touch & np.isnan(out).take(group)
+        return out.reshape(n, k), group[keep], t[keep]
 
-    def _query(self, xy, below=None, winner=False):
-        """Highest hit z (or -inf) per query point; with `winner`, (z, its triangle or -1)."""
-        q = np.asarray(xy, float).reshape(-1, 2)
-        lim = (
-            None
-            if below is None
-            else np.broadcast_to(np.asarray(below, float), np.shape(xy)[:-1]).reshape(-1)
-        )
-        if len(q) <= self.CHUNK:
-            return self._query_chunk(q, lim, winner)
+    def _pairs(self, cells):
+        """(cell's row in `cells`, candidate triangle) of every candidate of `cells`."""
+        start = self._cell_start.take(cells)
+        counts = self._cell_start.take(cells + 1) - start
+        owner = np.repeat(np.arange(len(cells)), counts)
+        first = np.cumsum(counts) - counts
+        return owner, self._cell_tris.take(np.arange(len(owner)) - np.repeat(first - start, counts))
+
+    def _lattice(self, axis, i, sub):
+        """(len(i), sub + 1) coordinates on `axis` of the sub-cell edges of cell indices `i`."""
+        return self.origin[axis] + self.cell * (i[:, None] + np.arange(sub + 1) / sub)
+
+    def _corners_inside(self, owner, tri, gx, gy):
+        """(P * (sub + 1) ** 2,) whether each sub-cell corner of the pair's cell lies strictly
+        within the pair's triangle (no tolerance): a sub-cell whose four corners do lies
+        wholly within it (a triangle is convex)."""
+        m = gx.shape[1]
+        pair, corner = np.divmod(np.arange(len(tri) * m * m), m * m)
+        o = owner.take(pair)
+        r = self._rows.take(tri.take(pair), axis=1)
+        px, py = gx[o, corner // m] - r[0], gy[o, corner % m] - r[1]
+        u, v = px * r[2] + py * r[3], px * r[4] + py * r[5]
+        return (u >= 0) & (v >= 0) & (u + v <= 1)
+
+    def _touching(self, tri, x_lo, x_hi, y_lo, y_hi):
+        """(P,) whether each candidate triangle may touch its box [x_lo, x_hi] x [y_lo, y_hi]
+        grown by a margin past the reach of a hit's tolerance: their bounding boxes overlap
+        and no edge of the triangle has the whole box outside (as _touches)."""
+        t_lo, t_hi, margin, normals, offsets = (v.take(tri, axis=-1) for v in self._planes)
+        x_lo, x_hi, y_lo, y_hi = x_lo - margin, x_hi + margin, y_lo - margin, y_hi + margin
+        ok = (t_hi[0] >= x_lo) & (t_lo[0] <= x_hi) & (t_hi[1] >= y_lo) & (t_lo[1] <= y_hi)
+        for e in range(3):
+            nx, ny = normals[e, 0], normals[e, 1]
+            ok &= np.maximum(nx * x_lo, nx * x_hi) + np.maximum(ny * y_lo, ny * y_hi) >= offsets[e]
+        return ok
+
+    def _query(self, x, y, below=None, winner=False):
+        """Highest standable hit z (or -inf) per query point (x, y components, one shape);
+        with `winner`, (z, its triangle or -1): the one height of the point's cell or sub-cell
+        where it has one (`_constants`), else every candidate of its cell tested (`_tested`)."""
+        shape = np.shape(x)
+        x, y = np.asarray(x, float).reshape(-1), np.asarray(y, float).reshape(-1)
+        cid, fx, fy = self._cells(x, y)
+        if winner or below is not None:
+            lim = None if below is None else np.broadcast_to(np.asarray(below, float), shape).reshape(-1)
+            return self._in_chunks(x, y, lim, cid, winner)
+        new = ~self._known.take(cid)
+        if new.any():
+            reached = np.zeros(len(self._known), bool)
+            reached[cid[new]] = True  # the cells, without sorting the points
+            self._examine(np.nonzero(reached)[0])
+        best = self._cell_const.take(cid)
+        some = np.nonzero(np.isnan(best))[0]
+        if len(some):
+            best[some], sub = self._sub_heights(fx.take(some), fy.take(some), cid.take(some))
+            tested = np.isnan(best.take(some))
+            other, sub = some[tested], sub[tested]
+            if len(other):  # tested on the candidates that touch their sub-cells
+                lists = (self._sub_begin.take(sub), self._sub_count.take(sub))
+                best[other] = self._in_chunks(x.take(other), y.take(other), None, None, False, lists)
+        return best
+
+    def _in_chunks(self, x, y, lim, cid, winner, lists=None):
+        """`_tested`, CHUNK points at a time."""
+        if len(x) <= self.CHUNK:
+            return self._tested(x, y, lim, cid, winner, lists)
+        pieces = [slice(i, i + self.CHUNK) for i in range(0, len(x), self.CHUNK)]
         parts = [
-            self._query_chunk(q[i : i + self.CHUNK], None if lim is None else lim[i : i + self.CHUNK], winner)
-            for i in range(0, len(q), self.CHUNK)
+            self._tested(
+                x[p],
+                y[p],
+                None if lim is None else lim[p],
+                None if cid is None else cid[p],
+                winner,
+                None if lists is None else (lists[0][p], lists[1][p]),
+            )
+            for p in pieces
         ]
         if not winner:
             return np.concatenate(parts)
         return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
 
-    def _query_chunk(self, q, lim, winner):
-        """The highest standable hit per point: over level cells (`_level_cells`) the cell's
-        height where a candidate holds the point, elsewhere every candidate tested (`_tested`)."""
-        cid = self._cells(q)
-        if winner:
-            return self._tested(q, lim, cid, True)
-        z = self._cell_z.take(cid)
-        best = np.full(len(q), -np.inf)
-        full = self._cell_full.take(cid)
-        best[full] = z[full]
-        level = np.nonzero(np.isfinite(z) & ~full)[0]
-        if len(level):
-            best[level] = self._level(q.take(level, axis=0), cid.take(level), z.take(level))
-        other = np.nonzero(np.isnan(z))[0]
-        if len(other):
-            best[other] = self._tested(q.take(other, axis=0), _take(lim, other), cid.take(other), False)
-        if lim is not None:
-            best[(best > lim + 1e-6) & ~np.isnan(z)] = -np.inf  # a level surface above `below`
-        return best
+    def _examine(self, cells):
+        """The one heights of `cells`, and of the SUB x SUB sub-cells of those without one,
+        made once: only for cells the queries reach; sub-cells about ROWS (cell, candidate,
+        sub-cell) rows at a time, so a dense mesh's examination stays a few tens of MiB."""
+        one = self._constants(cells, 1)[0][:, 0]
+        self._cell_const[cells], self._known[cells] = one, True
+        split = cells[np.isnan(one)]
+        if len(split):
+            rows = np.cumsum(np.diff(self._cell_start).take(split)) * (self.SUB * self.SUB)
+            for part in np.split(split, np.searchsorted(rows, np.arange(self.ROWS, rows[-1], self.ROWS))):
+                self._divide(part)
 
-    def _cells(self, q):
-        """Grid cell of each point (N, 2); points off the grid get the empty cell past the last."""
-        f = (q - self.origin) / self.cell  # as _bucket divides
-        ij = f.astype(np.int64)  # truncated: a point before the grid is caught by f >= 0
-        inside = (f[:, 0] >= 0) & (f[:, 1] >= 0) & (ij[:, 0] < self.shape[0]) & (ij[:, 1] < self.shape[1])
-        cid = ij[:, 0] * self.shape[1] + ij[:, 1]
-        cid[~inside] = len(self._cell_start) - 1  # past the last cell: no candidates
-        return cid
+    def _divide(self, cells):
+        """The sub-cells of `cells`: their one heights, and the candidates touching those
+        without one."""
+        self._sub_block[cells] = len(self._sub_const) + np.arange(len(cells))
+        heights, group, tris = self._constants(cells, self.SUB)
+        self._sub_const = np.concatenate([self._sub_const, heights])
+        counts = np.bincount(group, minlength=heights.size)
+        begin = len(self._sub_tris) + np.cumsum(counts) - counts
+        self._sub_begin = np.concatenate([self._sub_begin, begin])
+        self._sub_count = np.concatenate([self._sub_count, counts])
+        self._sub_tris = np.concatenate([self._sub_tris, tris[np.argsort(group, kind="stable")]])
 
-    def _level(self, q, cid, z):
-        """Heights of points over level cells: the cell's `z` where any candidate holds the
-        point (tested one candidate at a time, the points still unheld), else -inf."""
-        start = self._cell_start.take(cid)
-        counts = self._cell_start.take(cid + 1) - start
-        out = np.full(len(q), -np.inf)
-        todo = np.arange(len(q))
-        for k in range(int(counts.max(initial=0))):
-            todo = todo[counts.take(todo) > k]
-            if not len(todo):
-                break
-            t = self._cell_tris.take(start.take(todo) + k)
-            held = _hits(self._rows.take(t, axis=0), q.take(todo, axis=0), None)[1]
-            out[todo[held]] = z.take(todo[held])
-            todo = todo[~held]
-        return out
+    def _sub_heights(self, fx, fy, cid):
+        """(the one height of each point's sub-cell or NaN, the sub-cell's number) of points
+        in examined cells without one height; `fx`, `fy` their place in cells (`_cells`)."""
+        sx = ((fx - fx.astype(np.int64)) * self.SUB).astype(np.int64)  # exact: a power of two
+        sy = ((fy - fy.astype(np.int64)) * self.SUB).astype(np.int64)
+        sub = self._sub_block.take(cid) * (self.SUB * self.SUB) + sx * self.SUB + sy
+        return self._sub_const.reshape(-1).take(sub), sub
 
-    def _tested(self, q, lim, cid, winner):
-        """_query_chunk testing every candidate of each point's cell."""
-        start = self._cell_start.take(cid)
-        counts = self._cell_start.take(cid + 1, mode="clip") - start
+    def _cells(self, x, y):
+        """Grid cell of each point (points off the grid get the empty cell past the last),
+        and its place in cells along x and y."""
+        fx = (x - self.origin[0]) / self.cell  # as _bucket divides
+        fy = (y - self.origin[1]) / self.cell
+        ix, iy = fx.astype(np.int64), fy.astype(np.int64)  # truncated: a point before the grid
+        inside = (fx >= 0) & (fy >= 0) & (ix < self.shape[0]) & (iy < self.shape[1])  # is caught by f >= 0
+        ix *= self.shape[1]
+        ix += iy
+        ix[~inside] = len(self._cell_start) - 1  # past the last cell: no candidates
+        return ix, fx, fy
+
+    def _tested(self, x, y, lim, cid, winner, lists=None):
+        """The height (and with `winner` the triangle) of each point, testing every candidate
+        of its cell `cid`, or of its sub-cell: `lists`, each point's (start, count) in
+        _sub_tris (every triangle that can hold a point of the sub-cell is there)."""
+        if lists is None:
+            start, source = self._cell_start.take(cid), self._cell_tris
+            counts = self._cell_start.take(cid + 1, mode="clip") - start
+        else:
+            (start, counts), source = lists, self._sub_tris
         first = np.cumsum(counts) - counts
-        point = np.repeat(np.arange(len(q)), counts)
+        point = np.repeat(np.arange(len(x)), counts)
         k = np.arange(len(point)) - first.take(point)
-        t = self._cell_tris.take(start.take(point) + k)
+        t = source.take(start.take(point) + k)
         below = None if lim is None else lim.take(point)
-        z, hit = _hits(self._rows.take(t, axis=0), q.take(point, axis=0), below)
+        z, hit = _hits(self._rows.take(t, axis=1), x.take(point), y.take(point), below)
         if self.headroom > 0:
             hit = self._standable(z, hit, point, counts, self._depth.take(t))
             z = np.where(hit, z, -np.inf)
-        best_z = np.full(len(q), -np.inf)
+        best_z = np.full(len(x), -np.inf)
         has = counts > 0  # candidates are grouped by point, in order: reduce each group
         if has.any():
             best_z[has] = np.maximum.reduceat(z, first[has])
         if not winner:  # heights only: the winning triangle is for normals
             return best_z
-        best = np.full(len(q), -1)
+        best = np.full(len(x), -1)
         is_best = hit & (z == best_z.take(point))
         best[point[is_best]] = t[is_best]
         return best_z, best
@@ -312,16 +423,22 @@ class MeshTerrain(Terrain):
         from its foot to its top) in the `headroom` above it. Where several such storeys lie
         over one point (a floor under a ceiling or a bridge deck), the one nearest `level`
         (the route's height), or else the highest."""
-        start = np.cumsum(counts) - counts
-        many = np.nonzero(np.bincount(point[hit], minlength=len(counts)) > 1)[0]
-        if len(many) == 0:
+        hits = np.bincount(point[hit], minlength=len(counts))
+        rows = np.nonzero(hit & (hits.take(point) > 1))[0]  # of points hit more than once,
+        if len(rows) == 0:  # grouped by point: one row per storey in a (point, storey) table
             return hit
-        width = int(counts[many].max())
-        col = np.arange(width)
-        idx = np.minimum(start[many, None] + col, len(z) - 1)
-        real = (col < counts[many, None]) & hit[idx]
-        top = np.where(real, z[idx], -np.inf)
-        foot = np.where(real, top - depth[idx], np.inf)
+        owner = point.take(rows)
+        new = np.ones(len(rows), bool)
+        new[1:] = owner[1:] != owner[:-1]
+        group = np.cumsum(new) - 1
+        first = np.nonzero(new)[0]
+        col = np.arange(len(rows)) - first.take(group)
+        shape = (len(first), int(col.max()) + 1)
+        real = np.zeros(shape, bool)
+        real[group, col] = True
+        top, foot = np.full(shape, -np.inf), np.full(shape, np.inf)
+        top[group, col] = z.take(rows)
+        foot[group, col] = z.take(rows) - depth.take(rows)
         over = top[:, None, :] > top[:, :, None] + 1e-6  # [point, storey, other]: above it
         above = over & (foot[:, None, :] < top[:, :, None] + self.headroom)
         free = real & ~above.any(axis=2)
@@ -332,18 +449,36 @@ class MeshTerrain(Terrain):
         chosen = free & (rank == rank.max(axis=1, keepdims=True))
         chosen &= top == np.where(chosen, top, -np.inf).max(axis=1, keepdims=True)
         out = hit.copy()
-        out[idx[real]] = chosen[real]
+        out[rows] = chosen[group, col]
         return out
 
     def height(self, xy, below=None):
-        z = self._query(xy, below)
-        return np.where(np.isfinite(z), z, np.nan).reshape(np.shape(xy)[:-1])
+        xy = np.asarray(xy, float)
+        return self.height_at(xy[..., 0], xy[..., 1], below)
+
+    def height_at(self, x, y, below=None):
+        z = self._query(x, y, below)
+        return np.where(np.isfinite(z), z, np.nan).reshape(np.shape(x))
 
     def normal(self, xy, below=None):
         """Unit normal (..., 3) of the triangle `height` finds, NaN where there is none."""
-        _, winner = self._query(xy, below, winner=True)
+        xy = np.asarray(xy, float)
+        _, winner = self._query(xy[..., 0], xy[..., 1], below, winner=True)
         n = np.where((winner >= 0)[:, None], self.normals[np.maximum(winner, 0)], np.nan)
         return n.reshape(np.shape(xy)[:-1] + (3,))
+
+
+def _groups(*keys):
+    """(N,) a group number per row, the same where every key (arrays of N) is."""
+    order = np.lexsort(keys[::-1])
+    new = np.zeros(len(order), bool)
+    new[:1] = True
+    for key in keys:
+        ordered = key.take(order)
+        new[1:] |= ordered[1:] != ordered[:-1]
+    groups = np.empty(len(order), np.int64)
+    groups[order] = np.cumsum(new) - 1
+    return groups
 
 
 def _take(values, rows):
@@ -414,8 +549,9 @@ def _wall_strips(tri, surfaces, bounds, low):
 
 
 def _barycentric_rows(tri):
-    """Per triangle one row (corner a, the rows turning (p - a) into (u, v), z at a and its
-    rises along both edges). The caller keeps |normal z| away from zero, so the projected
+    """(9, T): per triangle one column (corner a, the rows turning (p - a) into (u, v), z at a
+    and its rises along both edges), stored row by row so a gather of candidates gives each
+    component contiguous. The caller keeps |normal z| away from zero, so the projected
     determinant is too."""
     a = tri[:, 0, :2]
     v0, v1 = tri[:, 1, :2] - a, tri[:, 2, :2] - a
@@ -433,18 +569,18 @@ def _barycentric_rows(tri):
             z[:, 2] - z[:, 0],
         ]
     )
-    return rows
+    return np.ascontiguousarray(rows.T)
 
 
-def _hits(r, q, lim):
-    """(z or -inf, hit) of points q (..., 2) against candidate rows r (..., 9) of
+def _hits(r, x, y, lim):
+    """(z or -inf, hit) of points (x, y) against candidate columns r (9, ...) of
     `_barycentric_rows`, broadcast together; `lim` (broadcast) drops hits above it."""
-    px, py = q[..., 0] - r[..., 0], q[..., 1] - r[..., 1]
-    u = px * r[..., 2] + py * r[..., 3]
-    v = px * r[..., 4] + py * r[..., 5]
+    px, py = x - r[0], y - r[1]
+    u = px * r[2] + py * r[3]
+    v = px * r[4] + py * r[5]
     eps = 1e-9
     hit = (u >= -eps) & (v >= -eps) & (u + v <= 1 + eps)
-    z = r[..., 6] + u * r[..., 7] + v * r[..., 8]
+    z = r[6] + u * r[7] + v * r[8]
     if lim is not None:
         hit &= z <= lim + 1e-6
     return np.where(hit, z, -np.inf), hit
