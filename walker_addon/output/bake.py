@@ -33,7 +33,6 @@ from ...solvers.shared.transforms import (
 from . import compat, ownership, rigify, travel
 
 ROLE_TAG = "walker_role"  # the name Walker made the action under: its walk, or a cycle
-_LINEAR = 1  # Keyframe.interpolation enum value of 'LINEAR'
 # m: a bone whose pose translation stays below this is not moved (Blender's float32 bone matrices
 # leave ~1e-7 m of rounding in a rotation-only bone's basis, more or less by Blender version)
 STILL = 1e-5
@@ -322,13 +321,11 @@ def write_keys(channels, data_path, values, frames, group):
     keys are float32 in Blender: handed over as float32 they are copied, not converted one
     Python float at a time."""
     n = len(frames)
+    mode = np.full(n, compat.LINEAR, np.int32)
     for index in range(values.shape[1]):
-        fc = channels.new(data_path, index, group)
-        fc.keyframe_points.add(n)
+        fc = channels.linear(data_path, index, group, n)
         co = np.empty(2 * n, np.float32)
         co[0::2], co[1::2] = frames, values[:, index]
-        mode = np.full(n, _LINEAR, np.int32)
         fc.keyframe_points.foreach_set("co", co)
-        fc.keyframe_points.foreach_set("interpolation", mode)
         fc.update()
         channels.written[(data_path, index)] = (co, mode)

@@ -13,6 +13,10 @@ spells out a version difference.
 
 from __future__ import annotations
 
+import numpy as np
+
+LINEAR = 1  # Keyframe.interpolation enum value of 'LINEAR'
+
 
 def is_layered(action) -> bool:
     """Whether the action keeps its F-Curves in slots and layers (Blender 4.4 and newer)."""
@@ -50,12 +54,14 @@ class Channels:
             self._bag = None
             self.fcurves = action.fcurves
         self._groups = {}
+        self._linear = {}  # {(array index, key count): an F-Curve `linear` made}
         self.written = {}
 
     def clear(self):
         """Remove every F-Curve and its group."""
         self.fcurves.clear()
         self.written = {}
+        self._linear = {}
         groups = (self._bag or self.action).groups
         for group in list(groups):
             groups.remove(group)
@@ -66,6 +72,24 @@ class Channels:
             return self.fcurves.new(data_path, index=index, action_group=group)
         fcurve = self.fcurves.new(data_path, index=index)
         fcurve.group = self._group(group)
+        return fcurve
+
+    def linear(self, data_path: str, index: int, group: str, count: int):
+        """A new F-Curve in the named group with `count` linear keys, their frames and values
+        left for the caller to set. Where Blender can copy an F-Curve (5.0:
+        `fcurves.new_from_fcurve`), one made here before with the same index and count is
+        copied: its keys are already linear, which spares adding them and setting each key's
+        interpolation (a fifth of the bake)."""
+        source = self._linear.get((index, count))
+        if source is not None:
+            fcurve = self.fcurves.new_from_fcurve(source, data_path=data_path)
+            fcurve.group = self._group(group)
+            return fcurve
+        fcurve = self.new(data_path, index, group)
+        fcurve.keyframe_points.add(count)
+        fcurve.keyframe_points.foreach_set("interpolation", np.full(count, LINEAR, np.int32))
+        if hasattr(self.fcurves, "new_from_fcurve"):
+            self._linear[(index, count)] = fcurve
         return fcurve
 
     def _group(self, name: str):
