@@ -112,12 +112,16 @@ def sliding(motion: Motion, terrain, limit: float | None = None, read=None) -> V
     return Violation(what, hi, tuple(pts[hi, side, 1]))
 
 
-def jumping(motion: Motion, limit: float = JUMP) -> Violation | None:
-    """The largest one-frame move of a joint (each segment's head) or a sole point, if over `limit`."""
+def jumping(motion: Motion, limit: float = JUMP, read=None) -> Violation | None:
+    """The largest one-frame move of a joint (each segment's head) or a sole point, if over
+    `limit` (`read`: `soles()`, whose sole points are these)."""
     T = motion.transforms
     heads = np.concatenate([motion.rig.heads, np.ones((len(motion.rig.heads), 1))], axis=1)
     points = [np.einsum("fsij,sj->fsi", T, heads)[..., :3]]
-    points += [np.stack(list(p.values()), axis=1) for p in sole_tracks(T, motion.rig).values()]
+    if read is None:
+        points += [np.stack(list(p.values()), axis=1) for p in sole_tracks(T, motion.rig).values()]
+    else:
+        points.append(read[0].reshape(len(T), -1, 3))  # sides in SIDES order, each in SOLE order
     pts = np.concatenate(points, axis=1)  # (F, P, 3)
     if len(pts) < 2:
         return None
@@ -216,7 +220,7 @@ def violations(motion: Motion, terrain) -> list[Violation]:
     found = (
         sinking(motion, terrain, read=read),
         sliding(motion, terrain, read=read),
-        jumping(motion),
+        jumping(motion, read=read),
         stretching(motion),
         bending(motion),
         crossing(motion),
