@@ -157,62 +157,46 @@ def relative_rigid(parent, child):
     return rigid(r @ child[..., :3, :3], (r @ offset[..., None])[..., 0])
 
 
+# Shepperd's branches: per largest component, which pair of opposite entries gives each component
+_SHEPPERD = (("", "x", "y", "z"), ("x", "", "xy", "xz"), ("y", "xy", "", "yz"), ("z", "xz", "yz", ""))
+
+
 def quaternion_from_matrix(m):
     """(..., 3, 3) rotation matrices -> (..., 4) unit quaternions (w, x, y, z), w >= 0."""
     m = np.asarray(m, float)
-    trace = m[..., 0, 0] + m[..., 1, 1] + m[..., 2, 2]
+    shape = m.shape[:-2]
+    m = m.reshape(-1, 3, 3)
+    trace = m[:, 0, 0] + m[:, 1, 1] + m[:, 2, 2]
     candidates = np.stack(
         [
             1.0 + trace,
-            1.0 + m[..., 0, 0] - m[..., 1, 1] - m[..., 2, 2],
-            1.0 - m[..., 0, 0] + m[..., 1, 1] - m[..., 2, 2],
-            1.0 - m[..., 0, 0] - m[..., 1, 1] + m[..., 2, 2],
+            1.0 + m[:, 0, 0] - m[:, 1, 1] - m[:, 2, 2],
+            1.0 - m[:, 0, 0] + m[:, 1, 1] - m[:, 2, 2],
+            1.0 - m[:, 0, 0] - m[:, 1, 1] + m[:, 2, 2],
         ],
         axis=-1,
     )
     best = np.argmax(candidates, axis=-1)
-    r = np.sqrt(np.maximum(np.take_along_axis(candidates, best[..., None], -1)[..., 0], 1e-300))
+    r = np.sqrt(np.maximum(np.take_along_axis(candidates, best[:, None], -1)[:, 0], 1e-300))
     h = 0.5 / r
-    # one branch per largest component (Shepperd's method: no division by a small number)
-    q0 = np.stack(
-        [
-            0.5 * r,
-            (m[..., 2, 1] - m[..., 1, 2]) * h,
-            (m[..., 0, 2] - m[..., 2, 0]) * h,
-            (m[..., 1, 0] - m[..., 0, 1]) * h,
-        ],
-        -1,
-    )
-    q1 = np.stack(
-        [
-            (m[..., 2, 1] - m[..., 1, 2]) * h,
-            0.5 * r,
-            (m[..., 0, 1] + m[..., 1, 0]) * h,
-            (m[..., 0, 2] + m[..., 2, 0]) * h,
-        ],
-        -1,
-    )
-    q2 = np.stack(
-        [
-            (m[..., 0, 2] - m[..., 2, 0]) * h,
-            (m[..., 0, 1] + m[..., 1, 0]) * h,
-            0.5 * r,
-            (m[..., 1, 2] + m[..., 2, 1]) * h,
-        ],
-        -1,
-    )
-    q3 = np.stack(
-        [
-            (m[..., 1, 0] - m[..., 0, 1]) * h,
-            (m[..., 0, 2] + m[..., 2, 0]) * h,
-            (m[..., 1, 2] + m[..., 2, 1]) * h,
-            0.5 * r,
-        ],
-        -1,
-    )
-    q = np.select([best[..., None] == k for k in range(4)], [q0, q1, q2, q3])
+    # one branch per largest component (Shepperd's method: no division by a small number), each
+    # computed only for its own matrices: the largest component 0.5 r, the others h times a
+    # difference or sum of two opposite entries
+    pairs = {
+        "x": m[:, 2, 1] - m[:, 1, 2],
+        "y": m[:, 0, 2] - m[:, 2, 0],
+        "z": m[:, 1, 0] - m[:, 0, 1],
+        "xy": m[:, 0, 1] + m[:, 1, 0],
+        "xz": m[:, 0, 2] + m[:, 2, 0],
+        "yz": m[:, 1, 2] + m[:, 2, 1],
+    }
+    q = np.empty((len(m), 4))
+    for k, row in enumerate(_SHEPPERD):
+        mine = np.nonzero(best == k)[0]
+        if len(mine):
+            q[mine] = np.stack([0.5 * r[mine] if not p else pairs[p][mine] * h[mine] for p in row], -1)
     q = q / np.linalg.norm(q, axis=-1, keepdims=True)
-    return np.where(q[..., :1] < 0, -q, q)
+    return np.where(q[:, :1] < 0, -q, q).reshape(shape + (4,))
 
 
 def continuous_quaternions(q, axis=0):
