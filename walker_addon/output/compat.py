@@ -4,7 +4,8 @@
 * 4.4 / 4.5 LTS: layered ("slotted") actions: keys live in a slot's channelbag
   (`action.layers[0].strips[0].channelbag(slot)`); `channelbag.fcurves.new(path, index)` takes
   no group, so the group is made with `channelbag.groups.new(name)` and assigned.
-* 5.0: `Action.fcurves` is gone; `channelbag.fcurves.new` also accepts `group_name`.
+* 5.0: `Action.fcurves` is gone; `channelbag.fcurves.new` also accepts `group_name`, and
+  `channelbag.fcurves.new_from_fcurve(source, data_path=...)` copies an F-Curve, keys and all.
 
 Everything is feature-detected (attributes and call signatures), never read off version
 numbers. The baker, the motion-module reader and the tests use these functions; nothing else
