@@ -71,15 +71,18 @@ def pose_bases(armature, deform: np.ndarray, sources: dict):
     parent_source = np.where(parent >= 0, source[np.maximum(parent, 0)], -1)
     # the basis is rest⁻¹ · D_parent⁻¹ · D · rest (D_parent: identity for a root), bone by bone
     # as two large products; its rotation made orthonormal over batches of bones: no (F, B, 4, 4)
-    # temporaries beside the result on a long walk
+    # temporaries beside the result on a long walk. A bone that moves with its parent (a finger,
+    # a twist bone: the same column) keeps the identity, computed for no frame (and exact:
+    # nearest_rotation leaves it as it is).
     basis = np.empty((len(deform), len(bones), 4, 4))
-    still = np.broadcast_to(np.eye(4), (len(deform), 4, 4))
-    for i, rest_i in enumerate(rest):
+    moving = np.nonzero(source != parent_source)[0]
+    basis[:, source == parent_source] = np.eye(4)
+    for i in moving:
         if parent_source[i] >= 0:
             D = relative_rigid(deform[:, parent_source[i]], deform[:, source[i]])
         else:
-            D = deform[:, source[i]] if source[i] >= 0 else still
-        basis[:, i] = sandwich(np.linalg.inv(rest_i), D, rest_i)
+            D = deform[:, source[i]]
+        basis[:, i] = sandwich(np.linalg.inv(rest[i]), D, rest[i])
     per_batch = max(1, _BATCH // max(len(deform), 1))
     for k in range(0, len(bones), per_batch):
         basis[:, k : k + per_batch, :3, :3] = nearest_rotation(basis[:, k : k + per_batch, :3, :3])
