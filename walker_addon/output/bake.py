@@ -33,7 +33,6 @@ from ...solvers.shared.transforms import (
 from . import compat, ownership, rigify, travel
 
 ROLE_TAG = "walker_role"  # the name Walker made the action under: its walk, or a cycle
-_LINEAR = 1  # Keyframe.interpolation enum value of 'LINEAR'
 # m: a bone whose pose translation stays below this is not moved (Blender's float32 bone matrices
 # leave ~1e-7 m of rounding in a rotation-only bone's basis, more or less by Blender version)
 STILL = 1e-5
@@ -72,15 +71,18 @@ def pose_bases(armature, deform: np.ndarray, sources: dict):
     parent_source = np.where(parent >= 0, source[np.maximum(parent, 0)], -1)
     # the basis is rest⁻¹ · D_parent⁻¹ · D · rest (D_parent: identity for a root), bone by bone
     # as two large products; its rotation made orthonormal over batches of bones: no (F, B, 4, 4)
-    # temporaries beside the result on a long walk
+    # temporaries beside the result on a long walk. A bone that moves with its parent (a finger,
+    # a twist bone: the same column) keeps the identity, computed for no frame (and exact:
+    # nearest_rotation leaves it as it is).
     basis = np.empty((len(deform), len(bones), 4, 4))
-    still = np.broadcast_to(np.eye(4), (len(deform), 4, 4))
-    for i, rest_i in enumerate(rest):
+    moving = np.nonzero(source != parent_source)[0]
+    basis[:, source == parent_source] = np.eye(4)
+    for i in moving:
         if parent_source[i] >= 0:
             D = relative_rigid(deform[:, parent_source[i]], deform[:, source[i]])
         else:
-            D = deform[:, source[i]] if source[i] >= 0 else still
-        basis[:, i] = sandwich(np.linalg.inv(rest_i), D, rest_i)
+            D = deform[:, source[i]]
+        basis[:, i] = sandwich(np.linalg.inv(rest[i]), D, rest[i])
     per_batch = max(1, _BATCH // max(len(deform), 1))
     for k in range(0, len(bones), per_batch):
         basis[:, k : k + per_batch, :3, :3] = nearest_rotation(basis[:, k : k + per_batch, :3, :3])
@@ -322,13 +324,11 @@ def write_keys(channels, data_path, values, frames, group):
     keys are float32 in Blender: handed over as float32 they are copied, not converted one
     Python float at a time."""
     n = len(frames)
+    mode = np.full(n, compat.LINEAR, np.int32)
     for index in range(values.shape[1]):
-        fc = channels.new(data_path, index, group)
-        fc.keyframe_points.add(n)
+        fc = channels.linear(data_path, index, group, n)
         co = np.empty(2 * n, np.float32)
         co[0::2], co[1::2] = frames, values[:, index]
-        mode = np.full(n, _LINEAR, np.int32)
         fc.keyframe_points.foreach_set("co", co)
-        fc.keyframe_points.foreach_set("interpolation", mode)
         fc.update()
         channels.written[(data_path, index)] = (co, mode)

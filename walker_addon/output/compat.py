@@ -4,7 +4,8 @@
 * 4.4 / 4.5 LTS: layered ("slotted") actions: keys live in a slot's channelbag
   (`action.layers[0].strips[0].channelbag(slot)`); `channelbag.fcurves.new(path, index)` takes
   no group, so the group is made with `channelbag.groups.new(name)` and assigned.
-* 5.0: `Action.fcurves` is gone; `channelbag.fcurves.new` also accepts `group_name`.
+* 5.0: `Action.fcurves` is gone; `channelbag.fcurves.new` also accepts `group_name`, and
+  `channelbag.fcurves.new_from_fcurve(source, data_path=...)` copies an F-Curve, keys and all.
 
 Everything is feature-detected (attributes and call signatures), never read off version
 numbers. The baker, the motion-module reader and the tests use these functions; nothing else
@@ -12,6 +13,10 @@ spells out a version difference.
 """
 
 from __future__ import annotations
+
+import numpy as np
+
+LINEAR = 1  # Keyframe.interpolation enum value of 'LINEAR'
 
 
 def is_layered(action) -> bool:
@@ -50,12 +55,14 @@ class Channels:
             self._bag = None
             self.fcurves = action.fcurves
         self._groups = {}
+        self._linear = {}  # {(array index, key count): an F-Curve `linear` made}
         self.written = {}
 
     def clear(self):
         """Remove every F-Curve and its group."""
         self.fcurves.clear()
         self.written = {}
+        self._linear = {}
         groups = (self._bag or self.action).groups
         for group in list(groups):
             groups.remove(group)
@@ -66,6 +73,24 @@ class Channels:
             return self.fcurves.new(data_path, index=index, action_group=group)
         fcurve = self.fcurves.new(data_path, index=index)
         fcurve.group = self._group(group)
+        return fcurve
+
+    def linear(self, data_path: str, index: int, group: str, count: int):
+        """A new F-Curve in the named group with `count` linear keys, their frames and values
+        left for the caller to set. Where Blender can copy an F-Curve (5.0:
+        `fcurves.new_from_fcurve`), one made here before with the same index and count is
+        copied: its keys are already linear, which spares adding them and setting each key's
+        interpolation (a fifth of the bake)."""
+        source = self._linear.get((index, count))
+        if source is not None:
+            fcurve = self.fcurves.new_from_fcurve(source, data_path=data_path)
+            fcurve.group = self._group(group)
+            return fcurve
+        fcurve = self.new(data_path, index, group)
+        fcurve.keyframe_points.add(count)
+        fcurve.keyframe_points.foreach_set("interpolation", np.full(count, LINEAR, np.int32))
+        if hasattr(self.fcurves, "new_from_fcurve"):
+            self._linear[(index, count)] = fcurve
         return fcurve
 
     def _group(self, name: str):
@@ -133,7 +158,10 @@ def action_fcurves(action) -> list:
 
 
 def all_fcurves(action) -> list:
-    """Every F-Curve of an action, in every layer, strip and slot (legacy: its F-Curves)."""
+    """Every F-Curve of an action, in every layer, strip and slot (legacy: its F-Curves). Each
+    channelbag is taken from `strip.channelbag(slot)`: an F-Curve reached through it reads its
+    keys (foreach_get) 3-4 times faster than one reached through `strip.channelbags`, whose
+    longer chain of parent pointers every key's pointer carries (bpy 5.0)."""
     if not is_layered(action):
         return list(action.fcurves)
     return [
@@ -141,8 +169,14 @@ def all_fcurves(action) -> list:
         for layer in action.layers
         for strip in layer.strips
         for bag in getattr(strip, "channelbags", ())
-        for fc in bag.fcurves
+        for fc in _short(strip, bag).fcurves
     ]
+
+
+def _short(strip, bag):
+    """`bag` as `strip.channelbag(slot)` returns it (see all_fcurves), where it has a slot."""
+    slot = getattr(bag, "slot", None)
+    return strip.channelbag(slot) if slot is not None else bag
 
 
 def leave_bpy_module(code: int):
