@@ -79,6 +79,9 @@ class ValleyProblem:
     foot_axes: tuple = None  # ((n, 2, M, 3) forward, up)
     knee_dir: np.ndarray = None  # (n, 2, M, 3)
     level: np.ndarray = None  # (n,) 1 where both feet are on level ground: the landing rule holds
+    probe: np.ndarray = (
+        None  # (n, 2) each portion's sample where the provisional hip is farthest from the ankle
+    )
 
     def subset(self, rows) -> ValleyProblem:
         """The problem restricted to some valleys (every per-valley array sliced)."""
@@ -122,6 +125,9 @@ def valley_problem(
     _, rot = model.world(base, times)
     hip_offset = np.einsum("...ij,...j->...i", rot, model.hip_offsets[leg_side][:, :, None, :])
     foot_rot = t_foot[..., :3, :3]
+    x, y = model.plan.path.to_world(base[..., 0], base[..., 1])
+    hip = np.stack([x, y, base[..., 2]], -1) + hip_offset
+    probe = np.argmax(np.sum((hip - ankle) ** 2, axis=-1), axis=-1)
     return ValleyProblem(
         mds,
         times,
@@ -136,6 +142,7 @@ def valley_problem(
         body_axes(foot_rot),
         knee_direction(foot_rot),
         level,
+        probe,
     )
 
 
@@ -175,28 +182,50 @@ def valley_scores(model: PelvisModel, vp: ValleyProblem, legs, weights, cand_s, 
 
 
 def _scores(model: PelvisModel, vp: ValleyProblem, legs, weights, cand_s, cand_z):
-    """valley_scores of one batch of steps, computed per component: the reach of every
-    candidate first, eq. 3's IK only for the candidates within it (about half are not)."""
-    w = vp.weight[:, None]  # (n, 1, 2, M); candidates go on axis 1
-    s = vp.base[:, None, ..., 0] + w * (cand_s - vp.nominal[:, 0:1])[:, :, None, None]
-    z = vp.base[:, None, ..., 2] + w * (cand_z - vp.nominal[:, 1:2])[:, :, None, None]
-    x, y = model.plan.path.to_world(s, vp.base[:, None, ..., 1])
-    off = vp.hip_offset[:, None]
-    hip = [x + off[..., 0], y + off[..., 1], z + off[..., 2]]
-    ankle = [vp.ankle[:, None, ..., i] for i in range(3)]
-    reach = legs_by_side(legs, vp.leg_side).reach[:, None, :]  # (n, 1, 2)
+    """valley_scores of one batch of steps, computed per component: every candidate's reach at
+    its valley's probe samples first (out of reach there is out of reach: the reach test takes
+    the farthest sample), over all samples for the others, and eq. 3's IK only for the
+    candidates within reach everywhere (about half of them)."""
+    reach = legs_by_side(legs, vp.leg_side).reach  # (n, 2)
+    ds, dz = cand_s - vp.nominal[:, 0:1], cand_z - vp.nominal[:, 1:2]  # (n, C)
+    at = (np.arange(len(ds))[:, None], np.arange(2), vp.probe)  # each portion's probe sample
+    probe = _hips(
+        model, *(a[at][:, None] for a in (vp.base, vp.weight, vp.hip_offset)), ds[..., None], dz[..., None]
+    )
+    probed = _apart(probe, vp.ankle[at][:, None]) / reach[:, None] - 1.0  # (n, C, 2)
+    alive = np.nonzero((probed <= REACH_SLACK).all(axis=2))  # (valley, candidate) pairs
+    rows, total = alive[0], np.full(ds.shape, np.inf)
+    hip = _hips(
+        model,
+        vp.base[rows],
+        vp.weight[rows],
+        vp.hip_offset[rows],
+        ds[alive][:, None, None],
+        dz[alive][:, None, None],
+    )
     # out of reach: beyond the slack the final reach check absorbs, the candidate drops;
     # within it, a steep penalty keeps the search in the reachable part of A
-    apart = [hip[i] - ankle[i] for i in range(3)]
-    excess = np.max(np.sqrt(apart[0] ** 2 + apart[1] ** 2 + apart[2] ** 2), axis=-1) / reach - 1.0
-    within = np.nonzero((excess <= REACH_SLACK).all(axis=2))  # (valley, candidate) pairs
-    total = np.full(excess.shape[:2], np.inf)
-    if len(within[0]):
-        rows = within[0]
+    excess = np.max(_apart(hip, vp.ankle[rows]), axis=-1) / reach[rows] - 1.0  # (K, 2)
+    within = np.nonzero((excess <= REACH_SLACK).all(axis=1))[0]
+    if len(within):
         hip = [c[within] for c in hip]  # (K, 2, M)
-        score = _eq3(vp, rows, legs, weights, hip, excess[within])
-        total[within] = score
+        total[alive[0][within], alive[1][within]] = _eq3(vp, rows[within], legs, weights, hip, excess[within])
     return total
+
+
+def _hips(model: PelvisModel, base, weight, offset, ds, dz):
+    """Hip components of valleys moved by (ds, dz): the provisional pelvis `base` (s, lat, z)
+    at samples that follow `weight` of the move, in the world, plus the hip `offset`."""
+    s = base[..., 0] + weight * ds
+    z = base[..., 2] + weight * dz
+    x, y = model.plan.path.to_world(s, base[..., 1])
+    return [x + offset[..., 0], y + offset[..., 1], z + offset[..., 2]]
+
+
+def _apart(hip, ankle):
+    """Distances of hip components from ankle vectors."""
+    d = [hip[i] - ankle[..., i] for i in range(3)]
+    return np.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2)
 
 
 def _eq3(vp: ValleyProblem, rows, legs, weights, hip, excess):
