@@ -15,8 +15,9 @@ CORRIDOR = 3.0  # m of terrain kept on either side of the route
 
 
 def terrain_objects(scene, view_layer, armature, route, collection=None):
-    """Mesh objects to walk on: the collection's, else every visible mesh; never a part of the
-    character (the armature's children, meshes it deforms) nor the route."""
+    """Mesh objects to walk on: the collection's, else every visible mesh but a character's
+    (any armature's children and the meshes armatures deform: another character's body moves
+    and is not ground); never a part of the walking character nor the route."""
     if collection is not None:
         objs = [o for o in collection.all_objects if o.type == "MESH" and not belongs_to(o, armature)]
         if not objs:
@@ -26,20 +27,25 @@ def terrain_objects(scene, view_layer, armature, route, collection=None):
     for o in scene.objects:
         if o.type != "MESH" or not o.visible_get(view_layer=view_layer) or o is route:
             continue
-        if belongs_to(o, armature):
+        if belongs_to(o, armature) or belongs_to(o, None):
             continue
         out.append(o)
     return out
 
 
 def belongs_to(obj, armature):
-    """Whether `obj` is part of the character: parented under `armature` or deformed by it."""
+    """Whether `obj` is part of the character: parented under `armature` or deformed by it
+    (`armature` None: by any armature)."""
+
+    def one_of(other):
+        return other is not None and (other == armature if armature is not None else other.type == "ARMATURE")
+
     parent = obj.parent
     while parent is not None:
-        if parent == armature:
+        if one_of(parent):
             return True
         parent = parent.parent
-    return any(m.type == "ARMATURE" and m.object == armature for m in obj.modifiers)
+    return any(m.type == "ARMATURE" and one_of(m.object) for m in obj.modifiers)
 
 
 def read_meshes(objs, depsgraph) -> list:

@@ -129,6 +129,27 @@ def test_terrain_is_visible_meshes_with_modifiers_not_the_character(walker_scene
     assert [o.name for o in objs] == ["Floor"]
 
 
+def test_another_character_on_the_route_is_not_terrain(walker_scene):
+    # a second character stands in the walk's way: its body (deformed by its own armature) is
+    # not ground, so the walk stays on the floor; a terrain collection may still name it
+    arm = walker_scene
+    route = scenes.route([(0, 0, 0), (6, 0, 0)])
+    other = scenes.walker_human(location=(3.0, 0.0, 0.0))
+    arm.walker.path = route
+    bpy.context.view_layer.objects.active = arm
+    terrain_adapter = blender_setup.walker_module("walker_addon.scene.terrain")
+    objs = terrain_adapter.terrain_objects(bpy.context.scene, bpy.context.view_layer, arm, route)
+    assert {o.name for o in objs} == {"Floor"}
+    motion, _ = blender_setup.walker_module("walker_addon.pipeline").generate_walk(bpy.context.scene, arm)
+    assert np.abs(motion.plan.position[:, 2]).max() < 1e-6  # every footprint on the floor
+    body = next(o for o in other.children if o.type == "MESH")
+    coll = bpy.data.collections.new("Floor and Body")
+    for o in (bpy.data.objects["Floor"], body):
+        coll.objects.link(o)
+    chosen = terrain_adapter.terrain_objects(bpy.context.scene, bpy.context.view_layer, arm, route, coll)
+    assert {o.name for o in chosen} == {"Floor", body.name}
+
+
 def test_no_terrain_under_the_route_is_reported(bpy_empty):
     arm = scenes.walker_human()
     arm.walker.path = scenes.route([(0, 0, 0), (5, 0, 0)])
