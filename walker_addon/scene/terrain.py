@@ -27,7 +27,7 @@ def terrain_objects(scene, view_layer, armature, route, collection=None):
     for o in scene.objects:
         if o.type != "MESH" or not o.visible_get(view_layer=view_layer) or o is route:
             continue
-        if belongs_to(o, armature) or belongs_to(o, None):
+        if belongs_to(o, None):  # any character, the walking one too
             continue
         out.append(o)
     return out
