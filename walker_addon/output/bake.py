@@ -77,12 +77,13 @@ def pose_bases(armature, deform: np.ndarray, sources: dict):
     basis = np.empty((len(deform), len(bones), 4, 4))
     moving = np.nonzero(source != parent_source)[0]
     basis[:, source == parent_source] = np.eye(4)
+    rest_inv = np.linalg.inv(rest)
     for i in moving:
         if parent_source[i] >= 0:
             D = relative_rigid(deform[:, parent_source[i]], deform[:, source[i]])
         else:
             D = deform[:, source[i]]
-        basis[:, i] = sandwich(np.linalg.inv(rest[i]), D, rest[i])
+        basis[:, i] = sandwich(rest_inv[i], D, rest[i])
     per_batch = max(1, _BATCH // max(len(deform), 1))
     for k in range(0, len(bones), per_batch):
         basis[:, k : k + per_batch, :3, :3] = nearest_rotation(basis[:, k : k + per_batch, :3, :3])
