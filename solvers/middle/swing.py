@@ -150,9 +150,8 @@ def _closing_speed(side, hip_at, a3, v3, t1, eps=1e-3):
     hip_before = np.empty_like(a3)
     for s_idx in (0, 1):
         m = side == s_idx
-        if m.any():
-            hip[m] = hip_at(s_idx, t1[m])
-            hip_before[m] = hip_at(s_idx, t1[m] - eps)
+        if m.any():  # one call per leg: at strike and just before
+            hip[m], hip_before[m] = np.split(hip_at(s_idx, np.concatenate([t1[m], t1[m] - eps])), 2)
     u = a3 - hip
     u /= np.linalg.norm(u, axis=1, keepdims=True)
     v_hip = (hip - hip_before) / eps
@@ -287,20 +286,30 @@ class SwingModel:
         """Ankle height = base + fold height · g_fold + low height · g_low (all (..., )): the
         Hermite chain through lift-off, fold, low point and heel strike, level at the two
         in-between points (the foot's highest and lowest) and with the stance velocities at the
-        ends."""
+        ends. The three chains are one Hermite evaluation over a leading axis of three (where a
+        chain has no end values, they are those values times 0, as they always were)."""
         a0, v0, a3, v3, dur = (x[i] for x in self.ends)
         knots = np.array([0.0, FOLD_AT, LOW_AT, 1.0])
         z0, z3 = a0[..., 2], a3[..., 2]
         m0, m3 = v0[..., 2] * dur, v3[..., 2] * dur
-
-        def chain(zf, zl, m_ends=True):
-            values = np.stack(np.broadcast_arrays(z0 * m_ends, zf, zl, z3 * m_ends), axis=-1)
-            zero = np.zeros_like(z0)
-            slopes = np.stack(np.broadcast_arrays(m0 * m_ends, zero, zero, m3 * m_ends), axis=-1)
-            return hermite(knots, values, slopes, tau)
-
-        zero = np.zeros_like(z0)
-        return chain(zero, zero), chain(zero + 1.0, zero, False), chain(zero, zero + 1.0, False)
+        zero, one = np.zeros_like(z0), np.ones_like(z0)
+        z0_, z3_, m0_, m3_ = z0 * 0.0, z3 * 0.0, m0 * 0.0, m3 * 0.0
+        values = np.stack(
+            [
+                np.stack([z0, zero, zero, z3], axis=-1),
+                np.stack([z0_, one, zero, z3_], axis=-1),
+                np.stack([z0_, zero, one, z3_], axis=-1),
+            ]
+        )
+        slopes = np.stack(
+            [
+                np.stack([m0, zero, zero, m3], axis=-1),
+                np.stack([m0_, zero, zero, m3_], axis=-1),
+                np.stack([m0_, zero, zero, m3_], axis=-1),
+            ]
+        )
+        base, g_fold, g_low = hermite(knots, values, slopes, np.broadcast_to(tau, values.shape[:-1]))
+        return base, g_fold, g_low
 
     def _fixed(self, i, tau):
         """What the pose of swings i at normalised times tau takes from the swing's fixed parts
@@ -425,14 +434,15 @@ class SwingModel:
     @staticmethod
     def _swept_ground(terrain, pts, sub=4):
         """Highest terrain under each sole point over the stretch it sweeps around each sample
-        (half way to its neighbours), so a stair nosing or box rim between two samples is seen."""
-        a = np.concatenate([pts[:, :1], pts[:, :-1]], axis=1)
-        b = np.concatenate([pts[:, 1:], pts[:, -1:]], axis=1)
+        (half way to its neighbours), so a stair nosing or box rim between two samples is seen.
+        The ways to the neighbours are taken once, contiguous (strided xy made it slow)."""
+        xy0 = np.ascontiguousarray(pts[..., :2])
+        to_a = np.concatenate([xy0[:, :1], xy0[:, :-1]], axis=1) - xy0
+        to_b = np.concatenate([xy0[:, 1:], xy0[:, -1:]], axis=1) - xy0
         fractions = np.linspace(-0.5, 0.5, 2 * sub + 1)
         highest = np.full(pts.shape[:-1], -np.inf)
         for f in fractions:
-            other = a if f < 0 else b
-            xy = pts[..., :2] + abs(f) * (other[..., :2] - pts[..., :2])
+            xy = xy0 + abs(f) * (to_a if f < 0 else to_b)
             z = terrain.height(xy)
             highest = np.fmax(highest, np.where(np.isnan(z), -np.inf, z))
         return np.where(np.isfinite(highest), highest, np.nan)
