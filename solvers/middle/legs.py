@@ -168,33 +168,26 @@ def _feet(plan: Plan, stance: StanceModel, swing: SwingModel, times):
     in swing, see ik.soft_reach). The reach share also holds over the first LIFT_REACH and the
     last LANDING_REACH share of each swing: the foot must be reached as it lifts off and lands."""
     F = len(times)
-    feet = []
+    feet = [_stance_feet(plan, stance, swing, times, s_idx) for s_idx in (0, 1)]
     heel_down = np.zeros((F, 2), bool)
     ball_down = np.zeros((F, 2), bool)
     ground_reach = np.zeros((F, 2))
     soft = np.ones((F, 2))
-    for s_idx in (0, 1):
-        own = np.nonzero(plan.side == s_idx)[0]
-        # the footprint most recently landed on (the standing one until the first strike)
-        j = np.clip(np.searchsorted(plan.heel_strike[own], times, side="right") - 1, 0, len(own) - 1)
-        k = own[j]
-        ground = times <= plan.toe_off[k]
-        t_foot, t_toe = (
-            x.copy()
-            for x in swing.kept(
-                ("stance", s_idx, times.tobytes()), lambda k=k: stance.transforms(k, stance.angle(k, times))
-            )
-        )
+    # swing from footprint k (just left) towards k + 2: both feet's swing frames in one call
+    idx = [np.searchsorted(swing.first, k[~ground]) for k, ground, _ in feet]
+    if len(idx[0]) + len(idx[1]):
+        t_foot, t_toe = swing.transforms(np.concatenate(idx), np.concatenate([times[~g] for _, g, _ in feet]))
+        for (_, ground, (foot, toe)), part in zip(feet, np.split(np.arange(len(t_foot)), [len(idx[0])])):
+            foot[~ground], toe[~ground] = t_foot[part], t_toe[part]
+    for s_idx, (k, ground, _) in enumerate(feet):
         flying = ~ground
         ground_soon = ground.copy()
         # the step the leg stands on, or swings into: level ground or not
         landed = np.where(ground, k, np.minimum(k + 2, len(plan) - 1))
         level = level_steps(plan, np.maximum(landed - 1, 0), landed)
         if flying.any():
-            # swing from footprint k (just left) towards k + 2
-            idx = np.searchsorted(swing.first, k[flying])
-            t_foot[flying], t_toe[flying] = swing.transforms(idx, times[flying])
-            tau = (times[flying] - swing.t0[idx]) / (swing.t1[idx] - swing.t0[idx])
+            i = idx[s_idx]
+            tau = (times[flying] - swing.t0[i]) / (swing.t1[i] - swing.t0[i])
             # easing fades in after lift-off and out again before the landing reach
             landing = (tau - 1.0 + LANDING_EASE) / (LANDING_EASE - LANDING_REACH)
             ease = smoothstep(tau / 0.2) * (1.0 - smoothstep(landing))
@@ -204,8 +197,24 @@ def _feet(plan: Plan, stance: StanceModel, swing: SwingModel, times):
         ball_down[:, s_idx] = ground & (times >= plan.foot_flat[k])
         share = np.where(level, GROUND_REACH, GROUND_REACH_CLIMBING)
         ground_reach[:, s_idx] = np.where(ground_soon, share, 0.0)
-        feet.append((t_foot, t_toe))
-    return feet, heel_down, ball_down, ground_reach, soft
+    return [f[2] for f in feet], heel_down, ball_down, ground_reach, soft
+
+
+def _stance_feet(plan: Plan, stance: StanceModel, swing: SwingModel, times, s_idx):
+    """One foot's footprint at every frame (the one most recently landed on; the standing one
+    until the first strike), whether the foot is on it, and its stance (foot, toe) transforms
+    (copies of those the swing's re-fits keep: the swing frames are filled in)."""
+    own = np.nonzero(plan.side == s_idx)[0]
+    j = np.clip(np.searchsorted(plan.heel_strike[own], times, side="right") - 1, 0, len(own) - 1)
+    k = own[j]
+    ground = times <= plan.toe_off[k]
+    t_foot, t_toe = (
+        x.copy()
+        for x in swing.kept(
+            ("stance", s_idx, times.tobytes()), lambda: stance.transforms(k, stance.angle(k, times))
+        )
+    )
+    return k, ground, (t_foot, t_toe)
 
 
 def _reach_drop(hips, ankles, legs, fps, ground_reach):

@@ -38,7 +38,7 @@ import numpy as np
 
 from ..shared.curves import Profile, hermite, hermite_basis, smoothstep
 from ..shared.ik import knee_hip_distance
-from ..shared.transforms import about_point, apply
+from ..shared.transforms import rigid
 from .stance import StanceModel, _round_ramp, foot_rotation, level_steps
 from .swing_lp import least_cost
 
@@ -74,6 +74,17 @@ FOLD_REACH = 0.6  # the fold applies while the ankle is within this share of the
 REACH_FROM, REACH_UNTIL = 0.15, LOW_AT  # reach is a constraint between these shares of the swing:
 # right after lift-off the in-between points barely move the foot, and later the pelvis, dropping
 # into its valley, closes in; there the swinging leg eases into extension instead (ik.soft_reach)
+
+
+def _rest_of(feet, side, *names):
+    """(..., len(names), 3) the rest points `names` of each footprint's foot (FootRest, one per
+    side), gathered at `side` (...)."""
+    return np.stack([[getattr(f, n) for n in names] for f in feet])[side]
+
+
+def _rotate(r, p):
+    """Rotations r (..., 3, 3) applied to points p (..., 3), as transforms.apply does."""
+    return np.einsum("...ij,...j->...i", r, p)
 
 
 def _above_plane(plan, k, pts, ground):
@@ -385,10 +396,10 @@ class SwingModel:
         weight = np.exp(-(above - above.min(axis=-1, keepdims=True)) / PIN_BLEND)
         landing = np.sum(weight[..., None] * shifts, axis=-2) / weight.sum(axis=-1)[..., None]
         full = np.where(early[..., None], shifts[..., 1, :], landing)
-        low = np.inf
-        for xy in (pts[..., :2], pts[..., :2] + full[..., None, :]):  # free and held
-            ground = self.terrain.height(xy)
-            low = np.minimum(low, np.min(np.where(np.isnan(ground), np.inf, pts[..., 2] - ground), axis=-1))
+        free = pts[..., :2]
+        ground = self.terrain.height(np.stack([free, free + full[..., None, :]]))  # free and held
+        low = np.min(np.where(np.isnan(ground), np.inf, pts[..., 2] - ground), axis=-1)
+        low = np.minimum(low[0], low[1])
         near_m, far_m = np.where(early, PIN_NEAR_LIFT, PIN_NEAR), np.where(early, PIN_FAR_LIFT, PIN_FAR)
         near = smoothstep((far_m - np.linalg.norm(full, axis=-1)) / (far_m - near_m))
         hold = (1.0 - smoothstep((low - PIN_TOUCH) / (PIN_RELEASE - PIN_TOUCH))) * near
@@ -402,33 +413,33 @@ class SwingModel:
         (where the in-between heights have no part: their bases are 0)."""
         i = np.repeat(np.arange(len(self.first))[:, None], 2, axis=1)
         tau = np.broadcast_to(np.array([0.0, 1.0]), i.shape)
-        return self.sole_points(*self._attach(i, *self._pose(i, tau)), self.stance.plan.side[self.first[i]])
+        return self._soles(self.stance.plan.side[self.first[i]], self._carried(i, *self._pose(i, tau)))
 
     def _attach(self, i, ankle, r_foot, r_toe):
-        side = self.stance.plan.side[self.first[i]]
-        feet = self.stance.feet
-        rest_ankle = np.where(side[..., None] == 0, feet[0].ankle, feet[1].ankle)
-        rest_mtp = np.where(side[..., None] == 0, feet[0].mtp, feet[1].mtp)
-        t_foot = about_point(r_foot, rest_ankle, ankle)
-        t_toe = about_point(r_toe, rest_mtp, apply(t_foot, rest_mtp))
-        return t_foot, t_toe
+        """(T_foot, T_toe) of swings i: the foot turned about its ankle, the toe about its ball
+        joint (as transforms.about_point makes them)."""
+        return tuple(rigid(r, t) for r, t in self._carried(i, ankle, r_foot, r_toe))
+
+    def _carried(self, i, ankle, r_foot, r_toe):
+        """The rotations and translations of _attach's transforms, ((r_foot, t), (r_toe, t)):
+        the sole points are found from these without making the 4 x 4 matrices."""
+        rest = _rest_of(self.stance.feet, self.stance.plan.side[self.first[i]], "ankle", "mtp")
+        foot_t = ankle - _rotate(r_foot, rest[..., 0, :])
+        toe_t = (_rotate(r_foot, rest[..., 1, :]) + foot_t) - _rotate(r_toe, rest[..., 1, :])
+        return (r_foot, foot_t), (r_toe, toe_t)
 
     def sole_points(self, t_foot, t_toe, side):
         """World heel, ball, toe tip and mid-sole (under the ankle) for the given transforms."""
-        f = self.stance.feet
-        rest = {
-            n: np.where(side[..., None] == 0, getattr(f[0], n), getattr(f[1], n))
-            for n in ("heel", "ball", "toe", "origin")
-        }
-        return np.stack(
-            [
-                apply(t_foot, rest["heel"]),
-                apply(t_toe, rest["ball"]),
-                apply(t_toe, rest["toe"]),
-                apply(t_foot, rest["origin"]),
-            ],
-            axis=-2,
+        return self._soles(
+            side, ((t_foot[..., :3, :3], t_foot[..., :3, 3]), (t_toe[..., :3, :3], t_toe[..., :3, 3]))
         )
+
+    def _soles(self, side, carried):
+        """sole_points of the foot and toe carried as (rotation, translation) pairs (_carried)."""
+        (r_foot, foot_t), (r_toe, toe_t) = carried
+        rest = _rest_of(self.stance.feet, side, "heel", "ball", "toe", "origin")
+        by = ((r_foot, foot_t), (r_toe, toe_t), (r_toe, toe_t), (r_foot, foot_t))
+        return np.stack([_rotate(r, rest[..., n, :]) + t for n, (r, t) in enumerate(by)], axis=-2)
 
     # --- collision avoidance and least energy ------------------------------------------------
     @staticmethod
@@ -472,7 +483,8 @@ class SwingModel:
         _, g_fold, g_low = fixed[1]
         # sole points with both in-between heights at `level`; each rises one-for-one with the ankle
         ankle, r_foot, r_toe = self._pose(i, taus, fixed)
-        clearance = self._clearance(terrain, *self._attach(i, ankle, r_foot, r_toe))
+        pts = self._soles(self.stance.plan.side[self.first[i]], self._carried(i, ankle, r_foot, r_toe))
+        clearance = self._clearance(terrain, pts)
         reach_b, fold_b = self._reach_rows(legs, hip_at, fold_knee, tau, ankle)
         return SwingRows(clearance, reach_b, fold_b, g_fold, g_low)
 
@@ -501,11 +513,9 @@ class SwingModel:
             g_low,
         )
 
-    def _clearance(self, terrain, t_foot, t_toe):
-        """Clearance (S, Q, 4) of heel, ball, toe and mid-sole over the swept ground at every
-        sample."""
-        side = self.stance.plan.side[self.first]
-        pts = self.sole_points(t_foot, t_toe, side[:, None] * np.ones(SAMPLES, int))  # (S, Q, 4, 3)
+    def _clearance(self, terrain, pts):
+        """Clearance (S, Q, 4) of heel, ball, toe and mid-sole (`pts`, (S, Q, 4, 3)) over the
+        swept ground at every sample."""
         ground = self._swept_ground(terrain, pts)
         return pts[..., 2] - np.where(np.isnan(ground), -np.inf, ground)
 
