@@ -38,8 +38,8 @@ import numpy as np
 
 from ..shared.curves import Profile, hermite, hermite_basis, smoothstep
 from ..shared.ik import knee_hip_distance
-from ..shared.transforms import rigid
-from .stance import StanceModel, _round_ramp, foot_rotation, level_steps
+from ..shared.transforms import body_rotation, rigid, rot_x
+from .stance import StanceModel, _round_ramp, level_steps
 from .swing_lp import least_cost
 
 SAMPLES = 48
@@ -178,11 +178,14 @@ def _swing_ends(stance: StanceModel, terrain, first, land, down, t0, t1, hip_at=
     heel it comes down last, so it arrives without forward speed."""
     eps = 1e-4
     phi0, phi1 = -stance.lift_off[first], stance.place_on[land]
-    rate0 = stance.angle_rate(first, t0 - 1e-6)
-    rate1 = stance.angle_rate(land, t1 + 1e-6)
-    a0, a3 = stance.ankle(first, phi0), stance.ankle(land, phi1)
-    v0 = (a0 - stance.ankle(first, phi0 - eps)) / eps * rate0[:, None]
-    v3 = (stance.ankle(land, phi1 + eps) - a3) / eps * rate1[:, None]
+    # one call each for lift-off and heel strike (and the ankle just before and after)
+    rate0, rate1 = np.split(
+        stance.angle_rate(np.concatenate([first, land]), np.concatenate([t0 - 1e-6, t1 + 1e-6])), 2
+    )
+    k = np.concatenate([first, first, land, land])
+    a0, before, a3, after = np.split(stance.ankle(k, np.concatenate([phi0, phi0 - eps, phi1, phi1 + eps])), 4)
+    v0 = (a0 - before) / eps * rate0[:, None]
+    v3 = (after - a3) / eps * rate1[:, None]
     up = _steps_up(stance, terrain, first, land)
     v0[up, :2] = 0.0
     v3[down, :2] = 0.0
@@ -273,36 +276,50 @@ class SwingModel:
         return np.column_stack([level, level])
 
     # --- the curve ---------------------------------------------------------------------------
-    def _ground_path(self, i, tau):
-        """Ankle xy: the profile's progress (delayed when the foot must rise first, finished
-        early when it must come down last) plus Hermite corrections matching the end velocities."""
-        a0, v0, a3, v3, dur = (x[i] for x in self.ends)
-        delta = (a3 - a0)[..., :2]
-        lead, trail = self.warp[i, 0], self.warp[i, 1]
+    def _terms(self):
+        """Per swing, the terms its fixed parts are made of (gathered at each sample by _fixed):
+        the same operations on the same numbers as at every sample, done once a swing."""
+        a0, v0, a3, v3, dur = self.ends
+        st, k0 = self.stance, self.first
+        lead, trail = self.warp[:, 0], self.warp[:, 1]
         span = 1.0 - lead - trail
-        r_in, _ = _round_ramp(tau - lead, WARP_ROUND * lead)
-        r_out, _ = _round_ramp(tau - (1.0 - trail), WARP_ROUND * trail)
-        w = np.clip((r_in - r_out) / span, 0.0, 1.0)  # 0 .. 1, flat before `lead` and after 1 - `trail`
-        base = a0[..., :2] + delta * self.profile.D(w)[..., None]
+        delta = (a3 - a0)[:, :2]
         d0 = self.profile.f(0.0) * np.where(lead > 0, 0.0, 1.0 / span)
         d1 = self.profile.f(1.0) * np.where(trail > 0, 0.0, 1.0 / span)
-        _, h10, _, h11 = hermite_basis(tau)
-        return (
-            base
-            + h10[..., None] * (v0[..., :2] * dur[..., None] - delta * d0[..., None])
-            + h11[..., None] * (v3[..., :2] * dur[..., None] - delta * d1[..., None])
-        )
+        ease = np.where(level_steps(st.plan, k0, k0 + 2), EASE, 1.0)  # stairs and slopes: not eased
+        angles = {n: getattr(st, n)[k0] for n in ("yaw", "pitch", "roll")}
+        return {
+            **angles,
+            **{"d" + n: getattr(st, n)[k0 + 2] - v for n, v in angles.items()},
+            **{"a0": a0[:, :2], "delta": delta, "lead": lead, "trail": trail, "span": span},
+            **{"lead_round": WARP_ROUND * lead, "landing": 1.0 - trail, "trail_round": WARP_ROUND * trail},
+            **{"c0": v0[:, :2] * dur[:, None] - delta * d0[:, None]},
+            **{"c1": v3[:, :2] * dur[:, None] - delta * d1[:, None]},
+            **{"z0": a0[:, 2], "z3": a3[:, 2], "m0": v0[:, 2] * dur, "m3": v3[:, 2] * dur},
+            **{"ease": ease, "scale": (1.0 - trail) / ease, "phi": self.phi, "mtp": self.mtp},
+            "early": (1.0 - ROLL_ON) / ROLL_ON * self.phi[:, 1],
+        }
 
-    def _height_basis(self, i, tau):
+    def _ground_path(self, g, tau, h10, h11):
+        """Ankle xy: the profile's progress (delayed when the foot must rise first, finished
+        early when it must come down last) plus Hermite corrections matching the end velocities
+        (`g`: the swings' _terms at the samples, h10 and h11 the Hermite basis at tau)."""
+        r_in, _ = _round_ramp(tau - g["lead"], g["lead_round"])
+        r_out, _ = _round_ramp(tau - g["landing"], g["trail_round"])
+        w = np.clip((r_in - r_out) / g["span"], 0.0, 1.0)  # 0 .. 1, flat before `lead` and after 1 - `trail`
+        base = g["a0"] + g["delta"] * self.profile.D(w)[..., None]
+        return base + h10[..., None] * g["c0"] + h11[..., None] * g["c1"]
+
+    @staticmethod
+    def _height_basis(g, tau):
         """Ankle height = base + fold height · g_fold + low height · g_low (all (..., )): the
         Hermite chain through lift-off, fold, low point and heel strike, level at the two
         in-between points (the foot's highest and lowest) and with the stance velocities at the
-        ends. The three chains are one Hermite evaluation over a leading axis of three (where a
-        chain has no end values, they are those values times 0, as they always were)."""
-        a0, v0, a3, v3, dur = (x[i] for x in self.ends)
+        ends (`g`: the swings' _terms at the samples). The three chains are one Hermite
+        evaluation over a leading axis of three (where a chain has no end values, they are
+        those values times 0, as they always were)."""
         knots = np.array([0.0, FOLD_AT, LOW_AT, 1.0])
-        z0, z3 = a0[..., 2], a3[..., 2]
-        m0, m3 = v0[..., 2] * dur, v3[..., 2] * dur
+        z0, z3, m0, m3 = g["z0"], g["z3"], g["m0"], g["m3"]
         zero, one = np.zeros_like(z0), np.ones_like(z0)
         z0_, z3_, m0_, m3_ = z0 * 0.0, z3 * 0.0, m0 * 0.0, m3 * 0.0
         values = np.stack(
@@ -326,33 +343,30 @@ class SwingModel:
         """What the pose of swings i at normalised times tau takes from the swing's fixed parts
         (not its in-between heights): the ankle's ground path and height bases, the foot and
         toe rotations."""
-        st, k0 = self.stance, self.first[i]
-        k1 = k0 + 2
+        g = {name: v[i] for name, v in self.kept("terms", self._terms).items()}
         # stepping down past an edge the foot is set in its landing attitude before it drops
-        t_or = np.clip(tau / (1.0 - self.warp[i, 1]), 0.0, 1.0)
+        t_or = np.clip(tau / g["landing"], 0.0, 1.0)
         blend = smoothstep(t_or)
-        yaw = st.yaw[k0] + (st.yaw[k1] - st.yaw[k0]) * blend
-        pitch = st.pitch[k0] + (st.pitch[k1] - st.pitch[k0]) * blend
-        roll = st.roll[k0] + (st.roll[k1] - st.roll[k0]) * blend
-        p = self.phi[i]
-        ease = np.where(level_steps(st.plan, k0, k1), EASE, 1.0)  # stairs and slopes: not eased
-        t_phi = 1.0 - (1.0 - t_or) ** ease  # the foot comes up early in the swing
+        yaw, pitch, roll = (g[n] + g["d" + n] * blend for n in ("yaw", "pitch", "roll"))
+        p = g["phi"]
+        t_phi = 1.0 - (1.0 - t_or) ** g["ease"]  # the foot comes up early in the swing
         h00, h10, h01, h11 = hermite_basis(t_phi)
-        scale = (1.0 - self.warp[i, 1]) / ease  # Hermite slopes per unit of the eased interval
+        scale = g["scale"]  # Hermite slopes per unit of the eased interval
         phi = h00 * p[..., 0] + h10 * p[..., 1] * scale + h01 * p[..., 2] + h11 * p[..., 3] * scale
         # the foot leaves with all of the push-off's rate (so the ball joint and the flat toe stay
         # put as the ankle continues its motion: no slide at lift-off) and settles to ROLL_ON of it
         # over the first ROLL_SETTLE of the swing; the toe keeps its own attitude meanwhile
-        early = (1.0 - ROLL_ON) / ROLL_ON * p[..., 1] * tau * np.exp(-tau / ROLL_SETTLE)
+        early = g["early"] * tau * np.exp(-tau / ROLL_SETTLE)
         phi = phi + early
         h00, h10, h01, h11 = hermite_basis(tau)
-        m = self.mtp[i]
+        m = g["mtp"]
         bend = h00 * m[..., 0] + h10 * m[..., 1] - early  # from the push-off bend, continuing its rate, to 0
+        plane = body_rotation(yaw, pitch, roll)  # stance.foot_rotation, its plane made once for both
         return (
-            self._ground_path(i, tau),
-            self._height_basis(i, tau),
-            foot_rotation(yaw, pitch, roll, phi),
-            foot_rotation(yaw, pitch, roll, phi + bend),
+            self._ground_path(g, tau, h10, h11),
+            self._height_basis(g, tau),
+            plane @ rot_x(-phi),
+            plane @ rot_x(-(phi + bend)),
         )
 
     def _pose(self, i, tau, fixed=None):
@@ -541,27 +555,32 @@ class SwingModel:
         t = self.t0[:, None] + (self.t1 - self.t0)[:, None] * tau
         reach_b = np.full((S, SAMPLES), -np.inf)
         fold_b = np.full((S, SAMPLES), -np.inf)
-        at_fold = np.argmin(np.abs(tau - FOLD_AT))
+        at_fold = int(np.argmin(np.abs(tau - FOLD_AT)))
+        window = (tau >= REACH_FROM) & (tau <= REACH_UNTIL)
+        # only these samples can bind: the hips are found there alone
+        cols = np.nonzero(window | (np.arange(len(tau)) == at_fold))[0]
+        fold_col = int(np.searchsorted(cols, at_fold))
+        t, ankle, window = t[:, cols], ankle[:, cols], window[cols]
         for s_idx, leg in enumerate(legs):
-            m = side == s_idx
-            if not m.any():
+            rows = np.nonzero(side == s_idx)[0]
+            if not len(rows):
                 continue
-            hip = hip_at(s_idx, t[m])
-            horiz2 = np.sum((hip[..., :2] - ankle[m][..., :2]) ** 2, axis=-1)
+            hip, at = hip_at(s_idx, t[rows]), ankle[rows]
+            horiz2 = np.sum((hip[..., :2] - at[..., :2]) ** 2, axis=-1)
             room = leg.reach**2 - horiz2
-            reach_b[m] = np.where(
-                (tau >= REACH_FROM) & (tau <= REACH_UNTIL) & (room >= 0),
-                hip[..., 2] - ankle[m][..., 2] - np.sqrt(np.maximum(room, 0.0)),
+            reach_b[np.ix_(rows, cols)] = np.where(
+                window & (room >= 0),
+                hip[..., 2] - at[..., 2] - np.sqrt(np.maximum(room, 0.0)),
                 -np.inf,
             )
             d = float(knee_hip_distance(leg, fold_knee))
             # the knee folds where the shank hangs behind a near-upright thigh; in a long stride
             # (the ankle far behind the hip) folding it fully would throw the foot up instead
-            horiz = np.sqrt(horiz2[:, at_fold])
-            fold_room = d * d - horiz2[:, at_fold]
-            fold_b[m, at_fold] = np.where(
+            horiz = np.sqrt(horiz2[:, fold_col])
+            fold_room = d * d - horiz2[:, fold_col]
+            fold_b[rows, at_fold] = np.where(
                 horiz <= FOLD_REACH * d,
-                hip[:, at_fold, 2] - ankle[m][:, at_fold, 2] - np.sqrt(np.maximum(fold_room, 0.0)),
+                hip[:, fold_col, 2] - at[:, fold_col, 2] - np.sqrt(np.maximum(fold_room, 0.0)),
                 -np.inf,
             )
         return reach_b, fold_b
