@@ -498,6 +498,8 @@ class SwingModel:
         # sole points with both in-between heights at `level`; each rises one-for-one with the ankle
         ankle, r_foot, r_toe = self._pose(i, taus, fixed)
         pts = self._soles(self.stance.plan.side[self.first[i]], self._carried(i, ankle, r_foot, r_toe))
+        # the samples at tau 0 and 1 are the contact soles (_contact_soles): there the heights' bases are 0
+        self.kept("contact", lambda: pts[:, [0, -1]])
         clearance = self._clearance(terrain, pts)
         reach_b, fold_b = self._reach_rows(legs, hip_at, fold_knee, tau, ankle)
         return SwingRows(clearance, reach_b, fold_b, g_fold, g_low)
