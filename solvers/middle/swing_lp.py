@@ -51,8 +51,9 @@ class _Rows:
     """The rows of one kind ("lower" bounds on y, "upper" bounds, rows "free" of y) of every
     swing, packed swing by swing: only those that can bind somewhere in x's range, after one
     neutral row per swing (its bound is `initial`, the range's end, or 0 for free rows: the
-    reduction's start). Maxima and minima do not depend on the rows' order: the result is
-    exactly that of every row."""
+    reduction's start), and of the bounds on y only those no other row dominates (see
+    _dominated). Maxima and minima do not depend on the rows' order: the result is exactly that
+    of every row."""
 
     def __init__(self, B, G1, G2, mask, x_range, kind, initial):
         self.kind = kind
@@ -63,12 +64,18 @@ class _Rows:
         else:
             useful = ends.max(axis=0) > initial - SURE
         keep = np.concatenate([np.ones((len(B), 1), bool), mask & useful & (B > -np.inf)], axis=1)
-        self.swing, col = np.nonzero(keep)
+        swing, col = np.nonzero(keep)
         neutral = col == 0
         col = np.maximum(col - 1, 0)
-        self.B = np.where(neutral, initial, B[self.swing, col])[:, None]
-        self.G1 = np.where(neutral, 0.0, G1[self.swing, col])[:, None]
-        self.G2 = np.where(neutral, 1.0, G2[self.swing, col])[:, None]
+        b, g1 = np.where(neutral, initial, B[swing, col]), np.where(neutral, 0.0, G1[swing, col])
+        g2 = np.where(neutral, 1.0, G2[swing, col])
+        if kind != "free":  # free rows cross each other: seldom one beneath another
+            at_ends = np.where(neutral[:, None], initial, ends[:, swing, col].T)
+            scale = (np.abs(b) + np.abs(g1) * (max(abs(x_range[0]), abs(x_range[1])) + SURE)) / np.abs(g2)
+            starts = np.searchsorted(swing, np.arange(len(B)))
+            live = neutral | ~_dominated(at_ends * (-1.0 if kind == "upper" else 1.0), scale, swing, starts)
+            swing, b, g1, g2 = swing[live], b[live], g1[live], g2[live]
+        self.swing, self.B, self.G1, self.G2 = swing, b[:, None], g1[:, None], g2[:, None]
         self.starts = np.searchsorted(self.swing, np.arange(len(B)))
 
     def _value(self, B, G1, G2, x):
@@ -79,6 +86,24 @@ class _Rows:
     def extreme(self, x):
         """At x (S, m) per swing: the highest lower bound, the lowest upper bound, or the free
         rows' worst excess (at least 0)."""
-        value = self._value(self.B, self.G1, self.G2, x[self.swing])
+        value = self._value(self.B, self.G1, self.G2, x.take(self.swing, axis=0))
         reduce = np.minimum if self.kind == "upper" else np.maximum
         return reduce.reduceat(value, self.starts, axis=0)
+
+
+def _dominated(at_ends, scale, swing, starts):
+    """Rows (R,) beneath another row of their swing at both ends of x's range (widened by SURE)
+    by far more than rounding (1e-12 of the rows' `scale`, the size of the terms their values
+    are computed from): a line beneath another at both ends is beneath it all between, so it is
+    never its swing's extreme. `at_ends` (R, 2), signed so that the higher binds; each row is
+    tested against its swing's highest row at either end."""
+    rows = np.arange(len(swing))
+    dominated = np.zeros(len(swing), bool)
+    for end in (0, 1):
+        v = at_ends[:, end]
+        top = np.maximum.reduceat(v, starts).take(swing)
+        champion = np.minimum.reduceat(np.where(v == top, rows, len(rows)), starts).take(swing)
+        below = at_ends.take(champion, axis=0) - at_ends
+        margin = 1e-12 * (scale.take(champion) + scale)
+        dominated |= (below[:, 0] > margin) & (below[:, 1] > margin)
+    return dominated

@@ -10,7 +10,7 @@ from scenes import SCENES
 from walker.solvers import Engine, WalkRequest, WalkSettings
 from walker.solvers.middle.support import build_support
 from walker.solvers.middle.swing import RAISE_RANGE, SwingModel
-from walker.solvers.middle.swing_lp import least_cost
+from walker.solvers.middle.swing_lp import _Rows, least_cost
 from walker.solvers.shared.curves import Profile
 
 
@@ -74,6 +74,22 @@ def test_the_linear_programme_drops_only_rows_that_cannot_bind():
     assert solve([0, 1, 2, 3]) == solve([0, 1])  # exactly: the idle rows change nothing
     assert solve([0, 1]) == pytest.approx((0.5, -0.1), abs=1e-3)
     assert solve([0, 2, 3]) == pytest.approx((0.6, -0.1), abs=1e-3)  # without the binding x <= 0.5
+
+
+def test_rows_beneath_another_at_both_ends_of_the_range_are_dropped_and_change_nothing():
+    # lower bounds on y: x + y >= 0.2 binds; x + y >= 0.1 and 1.5 x + y >= 0.05 lie beneath it
+    # all over x's range; a row a rounding error beneath it is not dropped (nor need it be)
+    B, G1, G2 = (
+        np.array([r]) for r in ([0.2, 0.1, 0.05, 0.2 - 1e-16], [1.0, 1.0, 1.5, 1.0], [1.0, 1.0, 1.0, 1.0])
+    )
+    w1, w2 = np.array([1.0]), np.array([1.0])
+    rows = _Rows(B, G1, G2, G2 > 0, RAISE_RANGE, "lower", RAISE_RANGE[0])
+    assert len(rows.swing) == 1 + 2  # the neutral row, the binding one and its near twin
+
+    def solve(cols):
+        return least_cost(B[:, cols], G1[:, cols], G2[:, cols], w1, w2, RAISE_RANGE, RAISE_RANGE)
+
+    assert solve([0, 1, 2, 3]) == solve([0]) == solve([0, 3])
 
 
 @pytest.mark.parametrize("scene", ["flat", "s_curve", "box", "stairs_up"])
