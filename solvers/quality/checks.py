@@ -30,10 +30,10 @@ import numpy as np
 
 from ..errors import UnwalkableError
 from ..motion import Motion
-from ..shared.ik import LegRest
+from ..shared.ik import LegRest, leg_angles
 from ..shared.skeleton import PARENT, SEGMENT_INDEX, SEGMENTS, SIDES
 from ..shared.transforms import apply, normalize
-from .metrics import contact_slips, joint_angles, sole_tracks
+from .metrics import contact_slips, sole_tracks
 
 SINK = 0.002  # m a sole point may be below the terrain
 SOLE = ("heel", "ball", "toe", "mid")  # the sole points checked (metrics.sole_tracks)
@@ -117,7 +117,8 @@ def jumping(motion: Motion, limit: float = JUMP, read=None) -> Violation | None:
     `limit` (`read`: `soles()`, whose sole points are these)."""
     T = motion.transforms
     heads = np.concatenate([motion.rig.heads, np.ones((len(motion.rig.heads), 1))], axis=1)
-    points = [np.einsum("fsij,sj->fsi", T, heads)[..., :3]]
+    # each segment's rows on their own: the same dot products as one (F, 18, 4, 4) einsum, in half the time
+    points = [np.stack([np.einsum("fij,j->fi", T[:, s, :3], h) for s, h in enumerate(heads)], axis=1)]
     if read is None:
         points += [np.stack(list(p.values()), axis=1) for p in sole_tracks(T, motion.rig).values()]
     else:
@@ -125,7 +126,7 @@ def jumping(motion: Motion, limit: float = JUMP, read=None) -> Violation | None:
     pts = np.concatenate(points, axis=1)  # (F, P, 3)
     if len(pts) < 2:
         return None
-    step = np.linalg.norm(np.diff(pts, axis=0), axis=-1)
+    step = _lengths(np.diff(pts, axis=0))
     f, i = np.unravel_index(int(np.argmax(step)), step.shape)
     if step[f, i] <= limit:
         return None
@@ -135,39 +136,60 @@ def jumping(motion: Motion, limit: float = JUMP, read=None) -> Violation | None:
 
 def stretching(motion: Motion, tolerance: float = REACH) -> Violation | None:
     """The widest a joint comes apart, if wider than `tolerance`: a joint's pivot (the child's
-    rest head) carried by the parent's and by the child's transform must meet."""
+    rest head) carried by the parent's and by the child's transform must meet. Of joints as
+    wide, the first in SEGMENTS order; in a joint, its first frame that wide."""
     T, rig = motion.transforms, motion.rig
-    worst = None
-    for i, name in enumerate(SEGMENTS):
-        if PARENT[name] is None:
-            continue
-        by_child = apply(T[:, i], rig.heads[i])
-        gap = np.linalg.norm(by_child - apply(T[:, SEGMENT_INDEX[PARENT[name]]], rig.heads[i]), axis=1)
-        f = int(np.argmax(gap))
-        if gap[f] > tolerance and (worst is None or gap[f] > worst[0]):
-            base, _, side = name.partition(".")
-            part = f"{_side_word(side)} leg" if base in ("thigh", "shin", "foot", "toe") else name
-            what = f"stretch the {part} {gap[f] * 1000:.0f} mm past its reach (at its {name} joint)"
-            worst = (gap[f], Violation(what, f, tuple(by_child[f])))
-    return None if worst is None else worst[1]
+    child = np.array([i for i, name in enumerate(SEGMENTS) if PARENT[name] is not None])
+    parent = np.array([SEGMENT_INDEX[PARENT[SEGMENTS[i]]] for i in child])
+    by_child = _carried(T, child, rig.heads[child])
+    gap = _lengths(by_child - _carried(T, parent, rig.heads[child]))  # (F, joints)
+    frame = np.argmax(gap, axis=0)
+    widest = gap[frame, np.arange(len(child))]
+    apart = widest > tolerance
+    if not apart.any():
+        return None
+    j = int(np.argmax(np.where(apart, widest, -np.inf)))
+    name, f = SEGMENTS[child[j]], int(frame[j])
+    base, _, side = name.partition(".")
+    part = f"{_side_word(side)} leg" if base in ("thigh", "shin", "foot", "toe") else name
+    what = f"stretch the {part} {widest[j] * 1000:.0f} mm past its reach (at its {name} joint)"
+    return Violation(what, f, tuple(by_child[f, j]))
+
+
+def _carried(T, segments, rest) -> np.ndarray:
+    """(F, K, 3) rest points (K, 3) carried by `segments` (K,) at every frame: transforms.apply
+    of each (one einsum per point: stacked into one, einsum takes twice as long, and written
+    out as products and sums the numbers differ in the last bit)."""
+    return np.stack([apply(T[:, s], p) for s, p in zip(segments, rest)], axis=1)
+
+
+def _lengths(v) -> np.ndarray:
+    """Lengths of vectors (..., 3), summed in the order np.linalg.norm sums them (it reduces
+    a short axis several times slower)."""
+    sq = v * v
+    return np.sqrt(sq[..., 0] + sq[..., 1] + sq[..., 2])
 
 
 def bending(motion: Motion, limits: dict | None = None) -> Violation | None:
-    """The first leg joint bent out of `limits` (default JOINT_RANGE), the farthest out."""
+    """The first leg joint bent out of `limits` (default JOINT_RANGE), the farthest out. The
+    angles as metrics.joint_angles measures them, from the same joint positions."""
     T, rig = motion.transforms, motion.rig
     limits = JOINT_RANGE if limits is None else limits
-    angles = joint_angles(T, rig)
+    pelvis_rot = T[:, SEGMENT_INDEX["pelvis"], :3, :3]
     worst = None
     for side in SIDES:
         leg = LegRest.of(rig, side)
         thigh, shin = T[:, SEGMENT_INDEX[f"thigh.{side}"]], T[:, SEGMENT_INDEX[f"shin.{side}"]]
+        foot = T[:, SEGMENT_INDEX[f"foot.{side}"]]
         hip, knee, ankle = apply(thigh, leg.hip), apply(shin, leg.knee), apply(shin, leg.ankle)
+        angles = leg_angles(leg, hip, knee, apply(foot, leg.ankle), pelvis_rot, foot[:, :3, :3])
+        hip_flex, knee_flex, ankle_flex = (np.degrees(a) for a in angles)
         bend = np.cross(normalize(knee - hip), normalize(ankle - knee))
         backwards = np.einsum("fi,fi->f", bend, thigh[:, :3, 0]) < 0  # about the thigh's lateral axis
-        unsigned = angles[side]["knee"] + np.degrees(leg.knee_rest)
+        unsigned = knee_flex + np.degrees(leg.knee_rest)
         knee_signed = np.where(backwards, -unsigned, unsigned) - np.degrees(leg.knee_rest)
         at = {"hip": hip, "knee": knee, "ankle": ankle}
-        measured = {"hip": angles[side]["hip"], "knee": knee_signed, "ankle": angles[side]["ankle"]}
+        measured = {"hip": hip_flex, "knee": knee_signed, "ankle": ankle_flex}
         for joint, value in measured.items():
             lo, hi = limits[joint]
             out = np.maximum(lo - value, value - hi)
@@ -188,24 +210,24 @@ def foot_spheres(motion: Motion, side: str) -> tuple[np.ndarray, np.ndarray]:
     rig = motion.rig
     sole = rig.sole_points(side)
     heel, ball, toe = sole["heel"], sole["ball"], sole["toe"]
-    centres, radii = [], []
+    points, segments, stretch, radii = [], [], [], []
     thick = FLAT * rig.foot_width
     for along, share in _FOOT_SPHERES:
         r = share * rig.foot_width
         target = heel + along * (toe - heel)
-        point = np.array([target[0], target[1], rig.sole_z + thick])
+        points.append([target[0], target[1], rig.sole_z + thick])
         past_ball = np.linalg.norm((target - heel)[:2]) > np.linalg.norm((ball - heel)[:2]) + 1e-9
-        segment = f"{'toe' if past_ball else 'foot'}.{side}"
-        centre = apply(motion.transforms[:, SEGMENT_INDEX[segment]], point)
-        centres.append(centre * np.array([1.0, 1.0, r / thick]))  # this ellipsoid as a sphere
+        segments.append(SEGMENT_INDEX[f"{'toe' if past_ball else 'foot'}.{side}"])
+        stretch.append([1.0, 1.0, r / thick])  # this ellipsoid as a sphere
         radii.append(r)
-    return np.stack(centres, axis=1), np.array(radii)
+    centres = _carried(motion.transforms, np.array(segments), np.array(points, float))
+    return centres * np.array(stretch), np.array(radii)
 
 
 def crossing(motion: Motion, tolerance: float = OVERLAP) -> Violation | None:
     """The deepest overlap of the two feet, if over `tolerance`."""
     (cl, rl), (cr, rr) = (foot_spheres(motion, s) for s in SIDES)
-    gap = np.linalg.norm(cl[:, :, None] - cr[:, None, :], axis=-1) - (rl[:, None] + rr[None, :])
+    gap = _lengths(cl[:, :, None] - cr[:, None, :]) - (rl[:, None] + rr[None, :])
     f, i, j = np.unravel_index(int(np.argmin(gap)), gap.shape)
     if -gap[f, i, j] <= tolerance:
         return None
@@ -216,20 +238,23 @@ def crossing(motion: Motion, tolerance: float = OVERLAP) -> Violation | None:
 def violations(motion: Motion, terrain) -> list[Violation]:
     """Every check's worst violation, in the order sinking, sliding, jumping, stretching, bending,
     crossing."""
+    return [v for v in _found(motion, terrain) if v is not None]
+
+
+def _found(motion: Motion, terrain):
+    """Each check's result in violations' order, one at a time (check_walk stops at the first
+    broken one); the sole points are read once for all."""
     read = soles(motion, terrain)
-    found = (
-        sinking(motion, terrain, read=read),
-        sliding(motion, terrain, read=read),
-        jumping(motion, read=read),
-        stretching(motion),
-        bending(motion),
-        crossing(motion),
-    )
-    return [v for v in found if v is not None]
+    yield sinking(motion, terrain, read=read)
+    yield sliding(motion, terrain, read=read)
+    yield jumping(motion, read=read)
+    yield stretching(motion)
+    yield bending(motion)
+    yield crossing(motion)
 
 
 def check_walk(motion: Motion, terrain, first_frame: int = 0):
     """Raise UnwalkableError with where and why for the first broken check; else return."""
-    found = violations(motion, terrain)
-    if found:
-        raise UnwalkableError(found[0].sentence(motion, first_frame))
+    found = next((v for v in _found(motion, terrain) if v is not None), None)
+    if found is not None:
+        raise UnwalkableError(found.sentence(motion, first_frame))
