@@ -168,7 +168,7 @@ def _feet(plan: Plan, stance: StanceModel, swing: SwingModel, times):
     in swing, see ik.soft_reach). The reach share also holds over the first LIFT_REACH and the
     last LANDING_REACH share of each swing: the foot must be reached as it lifts off and lands."""
     F = len(times)
-    feet = [_stance_feet(plan, stance, swing, times, s_idx) for s_idx in (0, 1)]
+    feet = _stance_feet(plan, stance, swing, times)
     heel_down = np.zeros((F, 2), bool)
     ball_down = np.zeros((F, 2), bool)
     ground_reach = np.zeros((F, 2))
@@ -200,21 +200,25 @@ def _feet(plan: Plan, stance: StanceModel, swing: SwingModel, times):
     return [f[2] for f in feet], heel_down, ball_down, ground_reach, soft
 
 
-def _stance_feet(plan: Plan, stance: StanceModel, swing: SwingModel, times, s_idx):
-    """One foot's footprint at every frame (the one most recently landed on; the standing one
+def _stance_feet(plan: Plan, stance: StanceModel, swing: SwingModel, times):
+    """Each foot's footprint at every frame (the one most recently landed on; the standing one
     until the first strike), whether the foot is on it, and its stance (foot, toe) transforms
-    (copies of those the swing's re-fits keep: the swing frames are filled in)."""
-    own = np.nonzero(plan.side == s_idx)[0]
-    j = np.clip(np.searchsorted(plan.heel_strike[own], times, side="right") - 1, 0, len(own) - 1)
-    k = own[j]
-    ground = times <= plan.toe_off[k]
-    t_foot, t_toe = (
-        x.copy()
-        for x in swing.kept(
-            ("stance", s_idx, times.tobytes()), lambda: stance.transforms(k, stance.angle(k, times))
-        )
+    (copies of those the swing's re-fits keep: the swing frames are filled in), both feet's
+    found in one call."""
+    ks = []
+    for s_idx in (0, 1):
+        own = np.nonzero(plan.side == s_idx)[0]
+        j = np.clip(np.searchsorted(plan.heel_strike[own], times, side="right") - 1, 0, len(own) - 1)
+        ks.append(own[j])
+    k, both = np.concatenate(ks), np.concatenate([times, times])
+    t_foot, t_toe = swing.kept(
+        ("stance", times.tobytes()), lambda: stance.transforms(k, stance.angle(k, both))
     )
-    return k, ground, (t_foot, t_toe)
+    F = len(times)
+    return [
+        (k, times <= plan.toe_off[k], (t_foot[part].copy(), t_toe[part].copy()))
+        for k, part in zip(ks, (slice(0, F), slice(F, None)))
+    ]
 
 
 def _reach_drop(hips, ankles, legs, fps, ground_reach):

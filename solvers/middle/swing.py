@@ -87,6 +87,18 @@ def _rotate(r, p):
     return np.einsum("...ij,...j->...i", r, p)
 
 
+def _reach_samples(t0, t1):
+    """Where reach can bind (the fit's samples in the reach window, the fold point among them):
+    (their times (S, C), their columns, the fold's column and its place among them, which are
+    in the window); the hips are found there alone."""
+    tau = np.linspace(0.0, 1.0, SAMPLES)
+    at_fold = int(np.argmin(np.abs(tau - FOLD_AT)))
+    window = (tau >= REACH_FROM) & (tau <= REACH_UNTIL)
+    cols = np.nonzero(window | (np.arange(SAMPLES) == at_fold))[0]
+    t = (t0[:, None] + (t1 - t0)[:, None] * tau)[:, cols]
+    return t, cols, at_fold, int(np.searchsorted(cols, at_fold)), window[cols]
+
+
 def _above_plane(plan, k, pts, ground):
     """Height of the ground samples above the plane of footprint k, extended."""
     n = plan.normal[k]
@@ -152,17 +164,29 @@ class SwingRows:
     g_low: np.ndarray  # (S, Q)
 
 
-def _closing_speed(side, hip_at, a3, v3, t1, eps=1e-3):
-    """(S, 3) velocity to add to the ankle's arrival so the hip, still closing in on the landing
-    ankle, stays within the leg's reach just before heel strike: the ankle comes in along the
-    leg at least as fast as the hip approaches it (no overreach that would pull the pelvis down,
-    and the knee can land nearly straight)."""
-    hip = np.empty_like(a3)
-    hip_before = np.empty_like(a3)
+CLOSING_EPS = 1e-3  # s before heel strike the hip's approach is measured from
+
+
+def _leg_hips(hip_at, side, times):
+    """hip_at at each swing's `times` (a list of arrays, each (S, ...)), one call per leg for
+    all of them (the swings of `side` (S,) 0 or 1); a list of (S, ..., 3)."""
+    out = [np.empty(t.shape + (3,)) for t in times]
     for s_idx in (0, 1):
-        m = side == s_idx
-        if m.any():  # one call per leg: at strike and just before
-            hip[m], hip_before[m] = np.split(hip_at(s_idx, np.concatenate([t1[m], t1[m] - eps])), 2)
+        rows = np.nonzero(side == s_idx)[0]
+        if not len(rows):
+            continue
+        parts = [t[rows] for t in times]
+        hips = hip_at(s_idx, np.concatenate([p.ravel() for p in parts]))
+        for o, p, h in zip(out, parts, np.split(hips, np.cumsum([p.size for p in parts])[:-1])):
+            o[rows] = h.reshape(p.shape + (3,))
+    return out
+
+
+def _closing_speed(hip, hip_before, a3, v3, eps=CLOSING_EPS):
+    """(S, 3) velocity to add to the ankle's arrival so the hip (at heel strike, and `eps`
+    before it), still closing in on the landing ankle, stays within the leg's reach just before
+    heel strike: the ankle comes in along the leg at least as fast as the hip approaches it (no
+    overreach that would pull the pelvis down, and the knee can land nearly straight)."""
     u = a3 - hip
     u /= np.linalg.norm(u, axis=1, keepdims=True)
     v_hip = (hip - hip_before) / eps
@@ -170,12 +194,13 @@ def _closing_speed(side, hip_at, a3, v3, t1, eps=1e-3):
     return deficit[:, None] * u
 
 
-def _swing_ends(stance: StanceModel, terrain, first, land, down, t0, t1, hip_at=None):
+def _swing_ends(stance: StanceModel, terrain, first, land, down, t0, t1, strike_hips=None):
     """The swings' end conditions: ((A0, v0, A3, v3, duration), the push-off's angular rate at
     lift-off, the warp shares). The ankle leaves and arrives with the stance foot's velocity;
     stepping up (a stair riser or a rim just ahead of the toe) the foot rises before it moves
     forward, so it leaves without forward speed; stepping down past a nosing just behind the
-    heel it comes down last, so it arrives without forward speed."""
+    heel it comes down last, so it arrives without forward speed. `strike_hips`: the hips at
+    heel strike and CLOSING_EPS before it, where the ankle comes in as fast as they close."""
     eps = 1e-4
     phi0, phi1 = -stance.lift_off[first], stance.place_on[land]
     # one call each for lift-off and heel strike (and the ankle just before and after)
@@ -189,8 +214,8 @@ def _swing_ends(stance: StanceModel, terrain, first, land, down, t0, t1, hip_at=
     up = _steps_up(stance, terrain, first, land)
     v0[up, :2] = 0.0
     v3[down, :2] = 0.0
-    if hip_at is not None:
-        v3 = v3 + _closing_speed(stance.plan.side[land], hip_at, a3, v3, t1) * ~down[:, None]
+    if strike_hips is not None:
+        v3 = v3 + _closing_speed(*strike_hips, a3, v3) * ~down[:, None]
     warp = np.column_stack([np.where(up, WARP, 0.0), np.where(down, WARP, 0.0)])
     return (a0, v0, a3, v3, t1 - t0), rate0, warp
 
@@ -245,7 +270,9 @@ class SwingModel:
         place_on[land[down]] = 0.0
         stance = replace(stance, place_on=place_on)
         t0, t1 = plan.toe_off[first], plan.heel_strike[land]
-        ends, rate0, warp = _swing_ends(stance, terrain, first, land, down, t0, t1, hip_at)
+        # the hips the ends and the reach rows need, one call per leg (a swing lands on its own side)
+        hips = _leg_hips(hip_at, plan.side[first], [t1, t1 - CLOSING_EPS, _reach_samples(t0, t1)[0]])
+        ends, rate0, warp = _swing_ends(stance, terrain, first, land, down, t0, t1, hips[:2])
         dur = ends[4]
         phi0, phi1 = -stance.lift_off[first], stance.place_on[land]
         S = len(first)
@@ -267,7 +294,7 @@ class SwingModel:
             terrain,
         )
         model.heights = model._unraised()
-        model._fit(legs, hip_at, terrain, margin, fold_knee)
+        model._fit(legs, hip_at, terrain, margin, fold_knee, reach_hips=hips[2])
         return model
 
     def _unraised(self):
@@ -472,12 +499,12 @@ class SwingModel:
             highest = np.fmax(highest, np.where(np.isnan(z), -np.inf, z))
         return np.where(np.isfinite(highest), highest, np.nan)
 
-    def _fit(self, legs, hip_at, terrain, margin, fold_knee, rows=None):
+    def _fit(self, legs, hip_at, terrain, margin, fold_knee, rows=None, reach_hips=None):
         """Raise the in-between points as little as collision, reach and the fold allow (the
         module docstring): one small linear programme per swing, all swings at once."""
         if len(self.first) == 0:
             return
-        self.rows = rows or self.margin_free_rows(legs, hip_at, terrain, fold_knee)
+        self.rows = rows or self.margin_free_rows(legs, hip_at, terrain, fold_knee, reach_hips)
         lp = self.constraints(legs, hip_at, terrain, margin, fold_knee, self.rows)
         dx, dy = least_cost(lp.bounds, lp.g_fold, lp.g_low, lp.w_fold, lp.w_low, RAISE_RANGE, RAISE_RANGE)
         level = self.heights[:, 0].copy()
@@ -487,8 +514,9 @@ class SwingModel:
         final = lp.clearance + (dx[:, None] * lp.fold_basis + dy[:, None] * lp.low_basis)[:, :, None]
         self.clearance = final[:, mid].min(axis=(1, 2))
 
-    def margin_free_rows(self, legs, hip_at, terrain, fold_knee) -> SwingRows:
-        """The linear programme's rows that do not depend on the clearance margin."""
+    def margin_free_rows(self, legs, hip_at, terrain, fold_knee, reach_hips=None) -> SwingRows:
+        """The linear programme's rows that do not depend on the clearance margin (`reach_hips`:
+        the hips at _reach_samples, if known)."""
         S = len(self.first)
         tau = np.linspace(0.0, 1.0, SAMPLES)
         i = np.repeat(np.arange(S)[:, None], SAMPLES, axis=1)
@@ -501,7 +529,7 @@ class SwingModel:
         # the samples at tau 0 and 1 are the contact soles (_contact_soles): there the heights' bases are 0
         self.kept("contact", lambda: pts[:, [0, -1]])
         clearance = self._clearance(terrain, pts)
-        reach_b, fold_b = self._reach_rows(legs, hip_at, fold_knee, tau, ankle)
+        reach_b, fold_b = self._reach_rows(legs, hip_at, fold_knee, ankle, reach_hips)
         return SwingRows(clearance, reach_b, fold_b, g_fold, g_low)
 
     def constraints(self, legs, hip_at, terrain, margin, fold_knee, rows=None) -> SwingLP:
@@ -549,25 +577,23 @@ class SwingModel:
         bounds = np.where(inner[None, :, None], need[None, :, None] - clearance, -np.inf)
         return bounds.reshape(len(clearance), -1)
 
-    def _reach_rows(self, legs, hip_at, fold_knee, tau, ankle):
+    def _reach_rows(self, legs, hip_at, fold_knee, ankle, hips=None):
         """Bounds (S, Q) on the raise for the hip to reach the ankle all along the flight, and
-        for the knee to have folded to `fold_knee` at the fold point."""
+        for the knee to have folded to `fold_knee` at the fold point (`hips`: at
+        _reach_samples, if known)."""
         S = len(self.first)
         side = self.stance.plan.side[self.first]
-        t = self.t0[:, None] + (self.t1 - self.t0)[:, None] * tau
         reach_b = np.full((S, SAMPLES), -np.inf)
         fold_b = np.full((S, SAMPLES), -np.inf)
-        at_fold = int(np.argmin(np.abs(tau - FOLD_AT)))
-        window = (tau >= REACH_FROM) & (tau <= REACH_UNTIL)
-        # only these samples can bind: the hips are found there alone
-        cols = np.nonzero(window | (np.arange(len(tau)) == at_fold))[0]
-        fold_col = int(np.searchsorted(cols, at_fold))
-        t, ankle, window = t[:, cols], ankle[:, cols], window[cols]
+        t, cols, at_fold, fold_col, window = _reach_samples(self.t0, self.t1)
+        ankle = ankle[:, cols]
+        if hips is None:
+            hips = _leg_hips(hip_at, side, [t])[0]
         for s_idx, leg in enumerate(legs):
             rows = np.nonzero(side == s_idx)[0]
             if not len(rows):
                 continue
-            hip, at = hip_at(s_idx, t[rows]), ankle[rows]
+            hip, at = hips[rows], ankle[rows]
             horiz2 = np.sum((hip[..., :2] - at[..., :2]) ** 2, axis=-1)
             room = leg.reach**2 - horiz2
             reach_b[np.ix_(rows, cols)] = np.where(
