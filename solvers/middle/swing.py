@@ -43,6 +43,9 @@ from .stance import StanceModel, _round_ramp, level_steps
 from .swing_lp import least_cost
 
 SAMPLES = 48
+# points a terrain query is given at once: a MeshTerrain answers a few calls of about this many
+# fastest (each call costs its own overhead; much larger batches run slower per point)
+QUERY_BATCH = 20000
 FOLD_AT, LOW_AT = 0.25, 0.6  # shares of the swing of the two in-between points
 # the clearance margin applies fully between these shares of the swing; it grows from nothing
 # after lift-off and shrinks to nothing before heel strike (near contact: just no penetration)
@@ -487,16 +490,20 @@ class SwingModel:
     def _swept_ground(terrain, pts, sub=4):
         """Highest terrain under each sole point over the stretch it sweeps around each sample
         (half way to its neighbours), so a stair nosing or box rim between two samples is seen.
-        The ways to the neighbours are taken once, contiguous (strided xy made it slow)."""
+        The ways to the neighbours are taken once, contiguous (strided xy made it slow), and
+        the sub-samples go to the terrain about QUERY_BATCH points a call."""
         xy0 = np.ascontiguousarray(pts[..., :2])
         to_a = np.concatenate([xy0[:, :1], xy0[:, :-1]], axis=1) - xy0
         to_b = np.concatenate([xy0[:, 1:], xy0[:, -1:]], axis=1) - xy0
         fractions = np.linspace(-0.5, 0.5, 2 * sub + 1)
+        per_call = max(1, QUERY_BATCH // max(1, xy0.size // 2))
         highest = np.full(pts.shape[:-1], -np.inf)
-        for f in fractions:
-            xy = xy0 + abs(f) * (to_a if f < 0 else to_b)
+        for first in range(0, len(fractions), per_call):
+            xy = np.stack(
+                [xy0 + abs(f) * (to_a if f < 0 else to_b) for f in fractions[first : first + per_call]]
+            )
             z = terrain.height(xy)
-            highest = np.fmax(highest, np.where(np.isnan(z), -np.inf, z))
+            highest = np.fmax(highest, np.where(np.isnan(z), -np.inf, z).max(axis=0))
         return np.where(np.isfinite(highest), highest, np.nan)
 
     def _fit(self, legs, hip_at, terrain, margin, fold_knee, rows=None, reach_hips=None):
