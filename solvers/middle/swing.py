@@ -82,7 +82,7 @@ REACH_FROM, REACH_UNTIL = 0.15, LOW_AT  # reach is a constraint between these sh
 def _rest_of(feet, side, *names):
     """(..., len(names), 3) the rest points `names` of each footprint's foot (FootRest, one per
     side), gathered at `side` (...)."""
-    return np.stack([[getattr(f, n) for n in names] for f in feet])[side]
+    return np.stack([[getattr(f, n) for n in names] for f in feet]).take(side, axis=0)
 
 
 def _rotate(r, p):
@@ -373,7 +373,7 @@ class SwingModel:
         """What the pose of swings i at normalised times tau takes from the swing's fixed parts
         (not its in-between heights): the ankle's ground path and height bases, the foot and
         toe rotations."""
-        g = {name: v[i] for name, v in self.kept("terms", self._terms).items()}
+        g = {name: v.take(i, axis=0) for name, v in self.kept("terms", self._terms).items()}
         # stepping down past an edge the foot is set in its landing attitude before it drops
         t_or = np.clip(tau / g["landing"], 0.0, 1.0)
         blend = smoothstep(t_or)
@@ -403,7 +403,7 @@ class SwingModel:
         """Ankle position and foot/toe rotations of swings i at normalised times tau (`fixed`:
         their _fixed parts, if known)."""
         xy, (base, g_fold, g_low), r_foot, r_toe = self._fixed(i, tau) if fixed is None else fixed
-        heights = self.heights[i]
+        heights = self.heights.take(i, axis=0)
         z = base + heights[..., 0] * g_fold + heights[..., 1] * g_low
         return np.concatenate([xy, z[..., None]], axis=-1), r_foot, r_toe
 
@@ -429,7 +429,7 @@ class SwingModel:
         the heel its landing place (it comes down onto it), fully while the lowest sole point is
         within PIN_TOUCH of the terrain (free or held) and the hold is short of PIN_NEAR, letting
         go smoothly by PIN_RELEASE / PIN_FAR (DESIGN.md's slip: rolling allowed, translation not)."""
-        side = self.stance.plan.side[self.first[i]]
+        side = self._side(i)
         pts = self.sole_points(t_foot, t_toe, side)[..., :3, :]
         early = tau < 0.5
         ends = self.kept("contact", self._contact_soles)[i, np.where(early, 0, 1)]
@@ -457,7 +457,11 @@ class SwingModel:
         (where the in-between heights have no part: their bases are 0)."""
         i = np.repeat(np.arange(len(self.first))[:, None], 2, axis=1)
         tau = np.broadcast_to(np.array([0.0, 1.0]), i.shape)
-        return self._soles(self.stance.plan.side[self.first[i]], self._carried(i, *self._pose(i, tau)))
+        return self._soles(self._side(i), self._carried(i, *self._pose(i, tau)))
+
+    def _side(self, i):
+        """The foot (0 left, 1 right) of swings i."""
+        return self.stance.plan.side.take(self.first.take(i))
 
     def _attach(self, i, ankle, r_foot, r_toe):
         """(T_foot, T_toe) of swings i: the foot turned about its ankle, the toe about its ball
@@ -467,7 +471,7 @@ class SwingModel:
     def _carried(self, i, ankle, r_foot, r_toe):
         """The rotations and translations of _attach's transforms, ((r_foot, t), (r_toe, t)):
         the sole points are found from these without making the 4 x 4 matrices."""
-        rest = _rest_of(self.stance.feet, self.stance.plan.side[self.first[i]], "ankle", "mtp")
+        rest = _rest_of(self.stance.feet, self._side(i), "ankle", "mtp")
         foot_t = ankle - _rotate(r_foot, rest[..., 0, :])
         toe_t = (_rotate(r_foot, rest[..., 1, :]) + foot_t) - _rotate(r_toe, rest[..., 1, :])
         return (r_foot, foot_t), (r_toe, toe_t)
@@ -532,7 +536,7 @@ class SwingModel:
         _, g_fold, g_low = fixed[1]
         # sole points with both in-between heights at `level`; each rises one-for-one with the ankle
         ankle, r_foot, r_toe = self._pose(i, taus, fixed)
-        pts = self._soles(self.stance.plan.side[self.first[i]], self._carried(i, ankle, r_foot, r_toe))
+        pts = self._soles(self._side(i), self._carried(i, ankle, r_foot, r_toe))
         # the samples at tau 0 and 1 are the contact soles (_contact_soles): there the heights' bases are 0
         self.kept("contact", lambda: pts[:, [0, -1]])
         clearance = self._clearance(terrain, pts)
