@@ -37,69 +37,114 @@ ROLE_TAG = "walker_role"  # the name Walker made the action under: its walk, or 
 # leave ~1e-7 m of rounding in a rotation-only bone's basis, more or less by Blender version)
 STILL = 1e-5
 _BATCH = 1 << 16  # rotations converted at once: a long walk's temporaries stay small
+# frames posed at once: a block's temporaries (a few hundred kB) are memory the process already
+# has, where whole-walk ones (MBs on a long walk) are fresh pages on every bake
+_BLOCK = 384
 
 
 def walk_action_name(obj) -> str:
     return f"{obj.name}Walk"
 
 
-def segment_deformations(armature, motion: Motion, frame) -> np.ndarray:
+def segment_deformations(armature, motion: Motion, frame, frames=slice(None), segments=slice(None)):
     """(F, 18, 4, 4) armature-space deformation D = Obj⁻¹ · T · G of each canonical segment: a
-    rest point of the armature moves to D · point when it moves with that segment."""
+    rest point of the armature moves to D · point when it moves with that segment (of the
+    motion's `frames` and `segments` only, when given: each matrix is computed the same way)."""
     G = np.eye(4)
     G[:3, :3] = frame.scale * frame.to_canonical
     obj_inv = np.linalg.inv(np.array(armature.matrix_world))
-    return sandwich(obj_inv, motion.transforms, G)
+    return sandwich(obj_inv, motion.transforms[frames, segments], G)
+
+
+@dataclass(frozen=True)
+class _Bones:
+    """Which column of the deformations each bone of an armature follows (`source`) and its
+    parent's (`parent_source`, -1 for a root): a bone with a column of its own follows it, one
+    without follows its parent (bones are listed parents first), a root without one stays put."""
+
+    names: list
+    rest: np.ndarray  # (B, 4, 4) armature space
+    rest_inv: np.ndarray
+    source: np.ndarray
+    parent_source: np.ndarray
+
+    @classmethod
+    def of(cls, armature, sources: dict):
+        bones = list(armature.data.bones)
+        names = [b.name for b in bones]
+        rest = np.array([np.array(b.matrix_local) for b in bones])
+        index = {n: i for i, n in enumerate(names)}
+        source = np.full(len(bones), -1)
+        for i, b in enumerate(bones):
+            if b.name in sources:
+                source[i] = sources[b.name]
+            elif b.parent is not None:
+                source[i] = source[index[b.parent.name]]
+        parent = np.array([index[b.parent.name] if b.parent else -1 for b in bones])
+        parent_source = np.where(parent >= 0, source[np.maximum(parent, 0)], -1)
+        return cls(names, rest, np.linalg.inv(rest), source, parent_source)
+
+    def pose(self, deform: np.ndarray, basis: np.ndarray):
+        """Write into `basis` (F, B, 4, 4) the pose bases rest⁻¹ · D_parent⁻¹ · D · rest of the
+        (F, S, 4, 4) deformations `deform` (D_parent: identity for a root), all moving bones at
+        once, bone-major so each bone's two products with its rest matrices are one large
+        product; rotations made orthonormal over batches of bones. A bone that moves with its
+        parent (a finger, a twist bone: the same column) keeps the identity, computed for no
+        frame (and exact: nearest_rotation leaves it as it is)."""
+        moving = np.nonzero(self.source != self.parent_source)[0]
+        basis[:, self.source == self.parent_source] = np.eye(4)
+        by_bone = deform.transpose(1, 0, 2, 3)  # (S, F, 4, 4)
+        parent, own = self.parent_source[moving], self.source[moving]
+        child = parent >= 0
+        D = np.empty((len(moving), len(deform), 4, 4))
+        D[child] = relative_rigid(by_bone[parent[child]], by_bone[own[child]])
+        D[~child] = by_bone[own[~child]]
+        # each bone's rows times its rest, then its columns times its rest⁻¹ (transposed)
+        rows = (D.reshape(len(moving), -1, 4) @ self.rest[moving]).reshape(D.shape)
+        left = np.swapaxes(self.rest_inv[moving], -1, -2)
+        cols = np.swapaxes(rows, -1, -2).reshape(len(moving), -1, 4) @ left
+        basis[:, moving] = np.swapaxes(cols.reshape(D.shape), -1, -2).transpose(1, 0, 2, 3)
+        per_batch = max(1, _BATCH // max(len(deform), 1))
+        for k in range(0, basis.shape[1], per_batch):
+            basis[:, k : k + per_batch, :3, :3] = nearest_rotation(basis[:, k : k + per_batch, :3, :3])
 
 
 def pose_bases(armature, deform: np.ndarray, sources: dict):
     """(bone names, (F, B, 4, 4) pose basis matrices) for every bone of the armature, from the
-    (F, S, 4, 4) armature-space deformations `deform` and {bone: its column in `deform`}."""
-    bones = list(armature.data.bones)
-    names = [b.name for b in bones]
-    rest = np.array([np.array(b.matrix_local) for b in bones])  # (B, 4, 4), armature space
-    index = {n: i for i, n in enumerate(names)}
-    # each bone follows its column; a bone without one follows its parent (bones are listed
-    # parents first), a root without one stays put (-1)
-    source = np.full(len(bones), -1)
-    for i, b in enumerate(bones):
-        if b.name in sources:
-            source[i] = sources[b.name]
-        elif b.parent is not None:
-            source[i] = source[index[b.parent.name]]
-    parent = np.array([index[b.parent.name] if b.parent else -1 for b in bones])
-    parent_source = np.where(parent >= 0, source[np.maximum(parent, 0)], -1)
-    # the basis is rest⁻¹ · D_parent⁻¹ · D · rest (D_parent: identity for a root), bone by bone
-    # as two large products; its rotation made orthonormal over batches of bones: no (F, B, 4, 4)
-    # temporaries beside the result on a long walk. A bone that moves with its parent (a finger,
-    # a twist bone: the same column) keeps the identity, computed for no frame (and exact:
-    # nearest_rotation leaves it as it is).
-    basis = np.empty((len(deform), len(bones), 4, 4))
-    moving = np.nonzero(source != parent_source)[0]
-    basis[:, source == parent_source] = np.eye(4)
-    rest_inv = np.linalg.inv(rest)
-    for i in moving:
-        if parent_source[i] >= 0:
-            D = relative_rigid(deform[:, parent_source[i]], deform[:, source[i]])
-        else:
-            D = deform[:, source[i]]
-        basis[:, i] = sandwich(rest_inv[i], D, rest[i])
-    per_batch = max(1, _BATCH // max(len(deform), 1))
-    for k in range(0, len(bones), per_batch):
-        basis[:, k : k + per_batch, :3, :3] = nearest_rotation(basis[:, k : k + per_batch, :3, :3])
-    return names, basis
+    (F, S, 4, 4) armature-space deformations `deform` and {bone: its column in `deform`}, in
+    blocks of frames (_BLOCK)."""
+    bones = _Bones.of(armature, sources)
+    basis = np.empty((len(deform), len(bones.names), 4, 4))
+    for block in _blocks(len(deform)):
+        bones.pose(deform[block], basis[block])
+    return bones.names, basis
+
+
+def _blocks(frames: int) -> list:
+    """Slices of at most _BLOCK frames, all but the last as long, covering `frames` frames in as
+    few blocks as there must be."""
+    size = -(-frames // max(1, -(-frames // _BLOCK)))
+    return [slice(a, a + size) for a in range(0, frames, max(size, 1))]
 
 
 def walk_bases(armature, motion: Motion, mapping: dict, frame, root: str | None = None):
     """`pose_bases` of the walk: each mapped bone follows its segment; with `root` (a bone above
-    the pelvis bone, see travel.check_root) the travel and heading go on that bone."""
-    deform = segment_deformations(armature, motion, frame)
+    the pelvis bone, see travel.check_root) the travel and heading go on that bone. Block by
+    block of frames from the motion on: no deformation of the whole walk is made."""
     sources = {bone: SEGMENTS.index(seg) for seg, bone in mapping.items()}
+    moved = None
     if root is not None:
-        moved = travel.root_deformation(armature, motion, deform, mapping, frame)
-        deform = np.concatenate([deform, moved[:, None]], axis=1)
+        pelvis = segment_deformations(armature, motion, frame, segments=slice(0, 1))
+        moved = travel.root_deformation(armature, motion, pelvis, mapping, frame)
         sources[root] = len(SEGMENTS)
-    return pose_bases(armature, deform, sources)
+    bones = _Bones.of(armature, sources)
+    basis = np.empty((motion.frames, len(bones.names), 4, 4))
+    for block in _blocks(motion.frames):
+        deform = segment_deformations(armature, motion, frame, block)
+        if moved is not None:
+            deform = np.concatenate([deform, moved[block, None]], axis=1)
+        bones.pose(deform, basis[block])
+    return bones.names, basis
 
 
 def foreign_action(armature):
