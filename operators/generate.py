@@ -4,6 +4,7 @@ import bpy
 from bpy.props import BoolProperty
 
 from ..walker_addon import ids, pipeline
+from ..walker_addon.output import ownership
 from ..walker_addon.output.bake import replace_question
 from ..walker_addon.props import active_armature, set_status
 from ..walker_addon.ui import overlay
@@ -27,13 +28,14 @@ class _AsksToReplace:
     )
 
     def invoke(self, context, event):
-        question = replace_question(active_armature(context))
-        if question and not self.replace_action:
-            self.replace_action = True
-            return context.window_manager.invoke_confirm(
-                self, event, title="Keep Your Action?", message=question, confirm_text="Bake New Action"
-            )
-        return self.execute(context)
+        with ownership.read_once():  # the bake's own check does not read the keys again
+            question = replace_question(active_armature(context))
+            if question and not self.replace_action:
+                self.replace_action = True
+                return context.window_manager.invoke_confirm(
+                    self, event, title="Keep Your Action?", message=question, confirm_text="Bake New Action"
+                )
+            return self.execute(context)
 
 
 class WALKER_OT_generate(_AsksToReplace, _ShowsStatus, WalkerOperator, bpy.types.Operator):

@@ -16,6 +16,7 @@ new action.
 from __future__ import annotations
 
 import hashlib
+from contextlib import contextmanager
 
 import bpy
 import numpy as np
@@ -25,6 +26,7 @@ from . import compat
 WALKER_TAG = "walker_generated"  # custom property on actions Walker made
 FINGERPRINT = "walker_keys"  # hash of the keys Walker wrote last
 BAKED_NAME = "walker_action"  # the name the action had when Walker wrote them
+_READ = None  # inside read_once: {(action's session uid, its stored fingerprint): keys unchanged}
 
 
 def fingerprint(action) -> str:
@@ -50,11 +52,37 @@ def _digest(curves) -> str:
     return digest.hexdigest()
 
 
+@contextmanager
+def read_once():
+    """Inside the block each action's keys are read back (fingerprint, about 8 ms for a 100-step
+    walk) at most once until Walker writes keys again (mark): for an operator that asks whether
+    the action is the user's and then bakes at once, with nothing between that could edit keys."""
+    global _READ
+    outer, _READ = _READ, {}
+    try:
+        yield
+    finally:
+        _READ = outer
+
+
+def _keys_unchanged(action) -> bool:
+    """Whether the action's keys are still those Walker fingerprinted (read_once: read once)."""
+    stored = action.get(FINGERPRINT)
+    if _READ is None:
+        return stored == fingerprint(action)
+    key = (action.session_uid, stored)
+    if key not in _READ:
+        _READ[key] = stored == fingerprint(action)
+    return _READ[key]
+
+
 def mark(action, written=None):
     """Record that Walker wrote the action's keys as they are now. `written` ({(data path,
     index): (co, interpolation)} as the baker handed them to Blender, compat.Channels) spares
     reading every key back (about 20 ms for a 100-step walk) when it is exactly the action's
     F-Curves; anything else is read."""
+    if _READ is not None:
+        _READ.clear()
     action[WALKER_TAG] = True
     action[FINGERPRINT] = _written_digest(action, written) or fingerprint(action)
     action[BAKED_NAME] = action.name
@@ -98,7 +126,7 @@ def users_reason(action, armature=None) -> str | None:
     if others or action.users - int(action.use_fake_user) - own > 0:
         who = ", ".join(f"'{o}'" for o in others) or "another user"
         return f"{name}, which {who} also plays"
-    if action.get(FINGERPRINT) != fingerprint(action):
+    if not _keys_unchanged(action):
         return f"{name}, whose keys were edited since Walker baked them"
     return None
 

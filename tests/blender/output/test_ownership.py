@@ -72,6 +72,28 @@ def test_a_walk_edited_by_hand_is_the_users(walked):
     _refused_then_kept(walked, walk, "edited")
 
 
+def test_keys_read_once_by_an_asking_operator_are_read_again_after_walker_writes(walked):
+    """Generate Walk's invoke asks, then bakes at once inside ownership.read_once: the keys are
+    read back once for both checks, and once Walker has written keys (mark) an edit made after
+    is caught again, inside the block as outside it."""
+    walk = walked.animation_data.action
+    reads = []
+    real = ownership.fingerprint
+    ownership.fingerprint = lambda action: reads.append(action) or real(action)
+    try:
+        with ownership.read_once():
+            assert bake.replace_question(walked) == "" and ownership.is_walkers(walk, walked)
+            assert len(reads) == 1
+            ownership.mark(walk)  # Walker wrote the keys again
+            curve = next(fc for fc in compat.played_fcurves(walked) if "thigh.L" in fc.data_path)
+            curve.keyframe_points[12].co.y += 0.2
+            curve.update()
+            assert "edited" in bake.replace_question(walked)
+    finally:
+        ownership.fingerprint = real
+    assert "edited" in bake.replace_question(walked)
+
+
 def test_a_copy_of_a_walk_is_the_users(walked):
     walk = walked.animation_data.action
     mine = walk.copy()  # what the action editor's "new action" (duplicate) does
