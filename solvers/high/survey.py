@@ -68,6 +68,7 @@ class Survey:
         u = foot.heel - opts.landing_room * np.array([0.34, 0.67, 1.0])
         v = np.array([-0.9, 0.0, 0.9]) * foot.half_width
         self._behind = np.stack(np.meshgrid(u, v, indexing="ij"), -1).reshape(-1, 2)
+        self._rows = len(local) // 3, 3  # the sole's samples: rows along the foot, 3 across
         self.sides = {side: self._survey(side, lateral, toe_out) for side in (LEFT, RIGHT)}
         self.at_ball = self.index(self.s + foot.ball)  # the sample under the ball of a foot at each
         centre = terrain.height(path.point(self.s))
@@ -109,30 +110,33 @@ class Survey:
         return {key: np.concatenate([p[key] for p in parts]) for key in parts[0]}
 
     def _fit(self, xy, yaw):
-        c, sn = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
+        """`fit` of one chunk. The heights are (K, N), a sole sample a row, so every step is
+        over the long axis of footprints (numpy's fast case); the plane's coefficients are the
+        very products of the (N, K) layout (`zf.T` is that matrix, in Fortran order)."""
+        c, sn = np.cos(yaw), np.sin(yaw)
         z = self.terrain.height_at(*_placed(xy, c, sn, self._local))
         nan = np.isnan(z)
-        ground = ~nan.any(axis=1)
+        ground = ~nan.any(axis=0)
         zf = np.where(nan, 0.0, z)
-        coef = zf @ self._pinv.T
-        above = zf - coef @ self._design.T
-        resid = np.abs(above).max(axis=1)
-        coef[:, 0] += np.maximum(above.max(axis=1), 0.0)  # the sole rests on its highest points
-        slope = np.degrees(np.arctan(np.hypot(coef[:, 1], coef[:, 2])))
-        gx = coef[:, 1] * c[:, 0] - coef[:, 2] * sn[:, 0]  # gradient back in world axes
-        gy = coef[:, 1] * sn[:, 0] + coef[:, 2] * c[:, 0]
+        coef = (zf.T @ self._pinv.T).T  # (3, N): the plane z = c0 + c1 u + c2 v of each sole
+        above = zf - self._design @ coef
+        top = above.max(axis=0)
+        z_support = coef[0] + np.maximum(top, 0.0)  # the sole rests on its highest points
+        slope = np.degrees(np.arctan(np.hypot(coef[1], coef[2])))
+        gx = coef[1] * c - coef[2] * sn  # gradient back in world axes
+        gy = coef[1] * sn + coef[2] * c
         normal = np.stack([-gx, -gy, np.ones_like(gx)], -1)
         normal /= np.linalg.norm(normal, axis=1, keepdims=True)
-        flat = resid <= self.opts.edge_tolerance
+        tol = self.opts.edge_tolerance
+        flat = (top <= tol) & (above.min(axis=0) >= -tol)  # every height within tol of the plane
         slope_ok = slope <= self.opts.max_slope_deg
         ok = ground & flat & slope_ok
         off = np.nonzero(~ok)[0]
-        overhang = np.zeros(len(z), bool)
-        z_support = coef[:, 0].copy()
-        overhang[off], z_support[off] = self._overhang(z.take(off, axis=0), zf.take(off, axis=0))
-        room = np.zeros(len(z), bool)
+        overhang = np.zeros(len(xy), bool)
+        overhang[off], z_support[off] = self._overhang(z.take(off, axis=1), zf.take(off, axis=1))
+        room = np.zeros(len(xy), bool)
         on = np.nonzero(ok | overhang)[0]
-        room[on] = self._room(xy[on], c[on], sn[on], z_support[on], coef[on], ok[on])
+        room[on] = self._room(xy[on], c[on], sn[on], z_support[on], coef[1:, on], ok[on])
         normal[overhang] = (0.0, 0.0, 1.0)
         return {
             "ok": ok,
@@ -149,25 +153,28 @@ class Survey:
         }
 
     def _overhang(self, z, zf):
-        """(overhang, the highest sole height) of soles not on one plane, heights `z` (NaN: no
-        ground) and `zf` (0 there). A foot longer than the tread may overhang a nosing: its
-        ball row and either its heel row (going down) or its toe row (going up) rest on the
-        highest level, the rest of the sole is above lower ground (nothing pokes through)."""
+        """(overhang, the highest sole height) of soles not on one plane, heights `z` (K, N)
+        (NaN: no ground) and `zf` (0 there). A foot longer than the tread may overhang a
+        nosing: its ball row and either its heel row (going down) or its toe row (going up)
+        rest on the highest level, the rest of the sole is above lower ground (nothing pokes
+        through)."""
         tol = self.opts.edge_tolerance
         low = np.where(np.isnan(z), -np.inf, z)
-        top = low.max(axis=1)
-        rows = (np.abs(zf - top[:, None]) <= tol).reshape(len(z), 7, 3).all(axis=2)  # rows on top
+        top = low.max(axis=0)
+        rows = (np.abs(zf - top) <= tol).reshape(*self._rows, -1).all(axis=1)  # rows on top
         ball_row = int(np.argmin(np.abs(np.linspace(self.foot.heel, self.foot.toe, 7) - self.foot.ball)))
-        supported = rows[:, ball_row] & (rows[:, : ball_row + 1].all(1) | rows[:, ball_row:].all(1))
-        return supported & (low <= top[:, None] + tol).all(1) & (rows.sum(1) >= 4), top
+        supported = rows[ball_row] & (rows[: ball_row + 1].all(0) | rows[ball_row:].all(0))
+        return supported & (low <= top + tol).all(0) & (rows.sum(0) >= 4), top
 
-    def _room(self, xy, c, sn, z_support, coef, ok):
+    def _room(self, xy, c, sn, z_support, slopes, ok):
         """Room to land: no higher ground (a riser, a rim) just behind the heel, where the heel
-        comes down from; preferred, not required (a tread may be no longer than the foot)."""
-        back = self._behind[None]
+        comes down from; preferred, not required (a tread may be no longer than the foot).
+        `slopes` (2, N): the sole planes' c1, c2."""
+        u, v = self._behind[:, 0:1], self._behind[:, 1:2]
         zb = self.terrain.height_at(*_placed(xy, c, sn, self._behind))
-        plane = z_support[:, None] + coef[:, 1:2] * back[..., 0] + coef[:, 2:3] * back[..., 1] * ok[:, None]
-        return np.all(np.nan_to_num(zb, nan=-np.inf) <= plane + self.opts.riser, axis=1)
+        plane = z_support + slopes[0] * u + slopes[1] * v * ok
+        plane += self.opts.riser
+        return ~np.any(zb > plane, axis=0)  # no ground (NaN) is never higher
 
     def _survey(self, side, lateral, toe_out):
         fit = self.footprint(self.s, side, lateral, toe_out)
@@ -196,10 +203,10 @@ class Survey:
 
 
 def _placed(xy, c, sn, local):
-    """World (x, y) components (N, K) of the local sole points `local` (K, 2) of footprints at
-    `xy` (N, 2) turned by the yaw whose cosine and sine are `c`, `sn` (N, 1)."""
-    u, v = local[None, :, 0], local[None, :, 1]
-    return xy[:, None, 0] + u * c - v * sn, xy[:, None, 1] + u * sn + v * c
+    """World (x, y) components (K, N) of the local sole points `local` (K, 2) of footprints at
+    `xy` (N, 2) turned by the yaw whose cosine and sine are `c`, `sn` (N,)."""
+    u, v = local[:, 0:1], local[:, 1:2]
+    return xy[:, 0] + u * c - v * sn, xy[:, 1] + u * sn + v * c
 
 
 def crossed_edges(survey: Survey, s, ball: float) -> np.ndarray:
