@@ -213,17 +213,21 @@ class MeshTerrain(Terrain):
         counts = nx * ny
         tri_id = np.repeat(np.arange(len(lo)), counts)
         local = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
-        cx = i0[tri_id, 0] + local % nx[tri_id]
-        cy = i0[tri_id, 1] + local // nx[tri_id]
-        corner = self.origin + self.cell * np.stack([cx, cy], -1)
-        normals, offsets = self._edges
-        spans = (counts > 1)[tri_id]  # a triangle within one cell touches it
+        cx, cy = np.divmod(local, ny.take(tri_id))  # y fastest: each triangle's cells in order
+        cx += i0[:, 0].take(tri_id)
+        cy += i0[:, 1].take(tri_id)
+        spans = np.nonzero(counts.take(tri_id) > 1)[0]  # a triangle within one cell touches it
         keep = np.ones(len(tri_id), bool)
-        keep[spans] = _touches(normals[tri_id[spans]], offsets[tri_id[spans]], corner[spans], self.cell)
-        tri_id, cell_id = tri_id[keep], (cx * self.shape[1] + cy)[keep]
-        order = np.argsort(cell_id, kind="stable")
-        self._cell_tris = tri_id[order]
-        self._cell_start = np.searchsorted(cell_id[order], np.arange(self.shape[0] * self.shape[1] + 1))
+        pairs = tri_id.take(spans), cx.take(spans), cy.take(spans)
+        keep[spans] = _touches(self._edges, *pairs, self.origin, self.cell)
+        cell_id = cx
+        cell_id *= self.shape[1]
+        cell_id += cy
+        tri_id, cell_id = tri_id[keep], cell_id[keep]
+        order = np.argsort(cell_id, kind="stable")  # by cell, then triangle
+        self._cell_tris = tri_id.take(order)
+        n_cells = self.shape[0] * self.shape[1]
+        self._cell_start = np.concatenate([[0], np.cumsum(np.bincount(cell_id, minlength=n_cells))])
 
     def _constants(self, cells, sub):
         """(len(cells), sub * sub) the one height (-inf: none) every point of each cell's
@@ -498,17 +502,20 @@ def _edge_planes(tri_xy):
     return n, np.sum(n * a, -1)
 
 
-def _touches(normals, offsets, corner, cell, margin=1e-6):
-    """(P,) whether each triangle (its `_edge_planes`) may touch its square cell
-    [corner, corner + cell]² grown by `margin`: no edge of it has the whole cell outside.
-    The bounding boxes already overlap, so the axes' test is done. Written per edge and axis:
-    arithmetic over a last axis of 2 or 3 is numpy's slow case."""
-    lo, hi = corner - margin, corner + cell + margin
-    ok = np.ones(len(corner), bool)
+def _touches(edges, tri, cx, cy, origin, cell, margin=1e-6):
+    """(P,) whether each triangle `tri` (of `edges`, their `_edge_planes`) may touch its
+    square grid cell (cx, cy): [corner, corner + cell]² grown by `margin`, the corner at
+    origin + cell (cx, cy): no edge of it has the whole cell outside. The bounding boxes
+    already overlap, so the axes' test is done. Written per edge and axis: arithmetic over a
+    last axis of 2 or 3 is numpy's slow case."""
+    normals, offsets = edges
+    x, y = origin[0] + cell * cx, origin[1] + cell * cy
+    x_lo, x_hi, y_lo, y_hi = x - margin, x + cell + margin, y - margin, y + cell + margin
+    ok = np.ones(len(tri), bool)
     for e in range(3):
-        nx, ny = normals[:, e, 0], normals[:, e, 1]
-        reach = np.maximum(nx * lo[:, 0], nx * hi[:, 0]) + np.maximum(ny * lo[:, 1], ny * hi[:, 1])
-        ok &= reach >= offsets[:, e]  # the cell's furthest corner inward
+        nx, ny = normals[:, e, 0].take(tri), normals[:, e, 1].take(tri)
+        reach = np.maximum(nx * x_lo, nx * x_hi) + np.maximum(ny * y_lo, ny * y_hi)
+        ok &= reach >= offsets[:, e].take(tri)  # the cell's furthest corner inward
     return ok
 
 
