@@ -130,6 +130,9 @@ class MeshTerrain(Terrain):
     FINE, FINE_CELLS = 0.1, 100_000  # m, cells: see __init__
     SUB = 4  # a cell whose points do not all have one height is divided SUB x SUB (_examine)
     ROWS = 1 << 18  # (cell, candidate, sub-cell) rows examined at once
+    BLOCK = 1 << 15  # query points answered at once: their temporaries (a few tens of them,
+    # 256 KiB each) stay in cache and are re-used, where a survey's hundreds of thousands of
+    # points at once would have the allocator map fresh pages for every one
 
     def __init__(
         self,
@@ -195,14 +198,19 @@ class MeshTerrain(Terrain):
             offsets.T.copy(),
         )
         n_cells = len(self._cell_start) - 1
-        self._cell_const = np.full(n_cells + 1, np.nan)  # a cell's one height, or NaN
+        # a cell's one height (-inf: none), NaN where its points may differ, +inf until it is
+        # examined (no height is infinite)
+        self._cell_const = np.full(n_cells + 1, np.inf)
         self._cell_const[-1] = -np.inf  # past the last cell: nothing
-        self._known = np.zeros(n_cells + 1, bool)
-        self._known[-1] = True
         self._sub_block = np.full(n_cells + 1, -1)  # cell -> its row of _sub_const, -1: undivided
         self._sub_const = np.empty((0, self.SUB * self.SUB))
         self._sub_tris = np.empty(0, np.int64)  # the candidates that touch each sub-cell
         self._sub_begin, self._sub_count = np.empty(0, np.int64), np.empty(0, np.int64)  # of one
+
+    @property
+    def _known(self):
+        """(cells + 1,) bool: which cells a query has reached (and so examined)."""
+        return self._cell_const != np.inf
 
     def _bucket(self, lo, hi):
         """Candidate lists: the triangles that touch each grid cell (those whose bounding box
@@ -309,19 +317,45 @@ class MeshTerrain(Terrain):
         where it has one (`_constants`), else every candidate of its cell tested (`_tested`)."""
         shape = np.shape(x)
         x, y = np.asarray(x, float).reshape(-1), np.asarray(y, float).reshape(-1)
-        cid, fx, fy = self._cells(x, y)
+        cid = self._cells(x, y)[0]
         if winner or below is not None:
             lim = None if below is None else np.broadcast_to(np.asarray(below, float), shape).reshape(-1)
             return self._in_chunks(x, y, lim, cid, winner)
-        new = ~self._known.take(cid)
-        if new.any():
-            reached = np.zeros(len(self._known), bool)
-            reached[cid[new]] = True  # the cells, without sorting the points
+        best, some = self._lookup(cid)
+        self._reach([self._unreached(cid, best, some)])
+        return self._examined_heights(x, y, cid, best, some)
+
+    def _lookup(self, cid, out=None):
+        """(the one heights of cells `cid` as they are now, +inf where a cell is not examined
+        yet; the points whose cell has no one height, or is not examined)."""
+        best = self._cell_const.take(cid, out=out, mode="clip")  # every cid is a cell
+        some = best < np.inf
+        return best, np.nonzero(np.logical_not(some, out=some))[0]
+
+    @staticmethod
+    def _unreached(cid, best, some):
+        """The cells (with repeats) of the points `some` that `_lookup` found not examined."""
+        return cid.take(some)[best.take(some) == np.inf]
+
+    def _reach(self, cells):
+        """Examine the cells of the arrays `cells` (with repeats), all at once."""
+        cells = [c for c in cells if len(c)]
+        if cells:
+            reached = np.zeros(len(self._cell_const), bool)
+            for c in cells:
+                reached[c] = True  # the cells, without sorting the points
             self._examine(np.nonzero(reached)[0])
-        best = self._cell_const.take(cid)
-        some = np.nonzero(np.isnan(best))[0]
+
+    def _examined_heights(self, x, y, cid, best, some):
+        """_query's heights, in `best` (`_lookup`'s, with its points `some`), of points whose
+        cells `cid` are all examined now."""
         if len(some):
-            best[some], sub = self._sub_heights(fx.take(some), fy.take(some), cid.take(some))
+            late = some[best.take(some) == np.inf]  # examined since the lookup
+            if len(late):
+                best[late] = self._cell_const.take(cid.take(late))
+            some = some[np.isnan(best.take(some))]
+        if len(some):
+            best[some], sub = self._sub_heights(x.take(some), y.take(some), cid.take(some))
             tested = np.isnan(best.take(some))
             other, sub = some[tested], sub[tested]
             if len(other):  # tested on the candidates that touch their sub-cells
@@ -354,7 +388,7 @@ class MeshTerrain(Terrain):
         made once: only for cells the queries reach; sub-cells about ROWS (cell, candidate,
         sub-cell) rows at a time, so a dense mesh's examination stays a few tens of MiB."""
         one = self._constants(cells, 1)[0][:, 0]
-        self._cell_const[cells], self._known[cells] = one, True
+        self._cell_const[cells] = one
         split = cells[np.isnan(one)]
         if len(split):
             rows = np.cumsum(np.diff(self._cell_start).take(split)) * (self.SUB * self.SUB)
@@ -373,24 +407,44 @@ class MeshTerrain(Terrain):
         self._sub_count = np.concatenate([self._sub_count, counts])
         self._sub_tris = np.concatenate([self._sub_tris, tris[np.argsort(group, kind="stable")]])
 
-    def _sub_heights(self, fx, fy, cid):
+    def _sub_heights(self, x, y, cid):
         """(the one height of each point's sub-cell or NaN, the sub-cell's number) of points
-        in examined cells without one height; `fx`, `fy` their place in cells (`_cells`)."""
-        sx = ((fx - fx.astype(np.int64)) * self.SUB).astype(np.int64)  # exact: a power of two
-        sy = ((fy - fy.astype(np.int64)) * self.SUB).astype(np.int64)
-        sub = self._sub_block.take(cid) * (self.SUB * self.SUB) + sx * self.SUB + sy
+        (x, y) in examined cells `cid` without one height."""
+        fx, fy = self._place(x, y)
+        k = self.SUB  # a power of two: k f is exact, and trunc(k f) = k trunc(f) + the sub-cell
+        sub = self._sub_block.take(cid)
+        sub *= k * k
+        sx = (fx * k).astype(np.int64)
+        sx &= k - 1
+        sx *= k
+        sub += sx
+        sy = (fy * k).astype(np.int64)
+        sy &= k - 1
+        sub += sy
         return self._sub_const.reshape(-1).take(sub), sub
+
+    def _place(self, x, y):
+        """The points' place in cells along x and y."""
+        fx = x - self.origin[0]  # as _bucket divides
+        fx /= self.cell
+        fy = y - self.origin[1]
+        fy /= self.cell
+        return fx, fy
 
     def _cells(self, x, y):
         """Grid cell of each point (points off the grid get the empty cell past the last),
-        and its place in cells along x and y."""
-        fx = (x - self.origin[0]) / self.cell  # as _bucket divides
-        fy = (y - self.origin[1]) / self.cell
+        and its place in cells along x and y (`_place`)."""
+        fx, fy = self._place(x, y)
         ix, iy = fx.astype(np.int64), fy.astype(np.int64)  # truncated: a point before the grid
-        inside = (fx >= 0) & (fy >= 0) & (ix < self.shape[0]) & (iy < self.shape[1])  # is caught by f >= 0
-        ix *= self.shape[1]
+        n_x, n_y = self.shape
+        # is caught by f >= 0; past it, i < n is f < n. Points all on the grid (the usual
+        # case) are seen from the extremes, without a mask
+        on_grid = len(fx) == 0 or bool(fx.min() >= 0 and fy.min() >= 0 and fx.max() < n_x and fy.max() < n_y)
+        outside = None if on_grid else ~((fx >= 0) & (fy >= 0) & (ix < n_x) & (iy < n_y))
+        ix *= n_y
         ix += iy
-        ix[~inside] = len(self._cell_start) - 1  # past the last cell: no candidates
+        if outside is not None:
+            ix[outside] = len(self._cell_start) - 1  # past the last cell: no candidates
         return ix, fx, fy
 
     def _tested(self, x, y, lim, cid, winner, lists=None):
@@ -461,8 +515,25 @@ class MeshTerrain(Terrain):
         return self.height_at(xy[..., 0], xy[..., 1], below)
 
     def height_at(self, x, y, below=None):
-        z = self._query(x, y, below)
-        return np.where(np.isfinite(z), z, np.nan).reshape(np.shape(x))
+        """`height` of points given as their x and y components. Many points are answered
+        BLOCK at a time, in two passes: their cells, and every cell not examined yet examined
+        at once; then their heights (each point's height is its own, however they are
+        grouped)."""
+        shape = np.shape(x)
+        if below is not None or np.size(x) <= self.BLOCK:
+            z = self._query(x, y, below)  # a new array: -inf where there is no ground
+        else:
+            x, y = np.asarray(x, float).reshape(-1), np.asarray(y, float).reshape(-1)
+            blocks = [slice(i, i + self.BLOCK) for i in range(0, len(x), self.BLOCK)]
+            cid, z, some = np.empty(len(x), np.int64), np.empty(len(x)), []
+            for b in blocks:
+                cid[b] = self._cells(x[b], y[b])[0]
+                some.append(self._lookup(cid[b], out=z[b])[1])
+            self._reach([self._unreached(cid[b], z[b], p) for b, p in zip(blocks, some)])
+            for b, p in zip(blocks, some):
+                self._examined_heights(x[b], y[b], cid[b], z[b], p)  # in place
+        np.copyto(z, np.nan, where=z == -np.inf)
+        return z.reshape(shape)
 
     def normal(self, xy, below=None):
         """Unit normal (..., 3) of the triangle `height` finds, NaN where there is none."""
