@@ -63,12 +63,13 @@ class Survey:
         design = np.column_stack([np.ones(len(local)), local])
         self._pinv = np.linalg.pinv(design)
         self._design = design
-        self._local = local
         # sample points behind the heel, across the foot
         u = foot.heel - opts.landing_room * np.array([0.34, 0.67, 1.0])
         v = np.array([-0.9, 0.0, 0.9]) * foot.half_width
         self._behind = np.stack(np.meshgrid(u, v, indexing="ij"), -1).reshape(-1, 2)
         self._rows = len(local) // 3, 3  # the sole's samples: rows along the foot, 3 across
+        self._sole_axes = local[::3, 0], local[:3, 1]  # the grid's lines (samples' meshgrid)
+        self._behind_axes = u, v
         self.sides = {side: self._survey(side, lateral, toe_out) for side in (LEFT, RIGHT)}
         self.at_ball = self.index(self.s + foot.ball)  # the sample under the ball of a foot at each
         centre = terrain.height(path.point(self.s))
@@ -114,7 +115,7 @@ class Survey:
         over the long axis of footprints (numpy's fast case); the plane's coefficients are the
         very products of the (N, K) layout (`zf.T` is that matrix, in Fortran order)."""
         c, sn = np.cos(yaw), np.sin(yaw)
-        z = self.terrain.height_at(*_placed(xy, c, sn, self._local))
+        z = self.terrain.height_at(*_placed(xy, c, sn, *self._sole_axes))
         nan = np.isnan(z)
         ground = ~nan.any(axis=0)
         zf = np.where(nan, 0.0, z)
@@ -171,7 +172,7 @@ class Survey:
         comes down from; preferred, not required (a tread may be no longer than the foot).
         `slopes` (2, N): the sole planes' c1, c2."""
         u, v = self._behind[:, 0:1], self._behind[:, 1:2]
-        zb = self.terrain.height_at(*_placed(xy, c, sn, self._behind))
+        zb = self.terrain.height_at(*_placed(xy, c, sn, *self._behind_axes))
         plane = z_support + slopes[0] * u + slopes[1] * v * ok
         plane += self.opts.riser
         return ~np.any(zb > plane, axis=0)  # no ground (NaN) is never higher
@@ -202,11 +203,15 @@ class Survey:
         return np.clip(np.round(np.asarray(s) / self.opts.sample_spacing).astype(int), 0, len(self.s) - 1)
 
 
-def _placed(xy, c, sn, local):
-    """World (x, y) components (K, N) of the local sole points `local` (K, 2) of footprints at
-    `xy` (N, 2) turned by the yaw whose cosine and sine are `c`, `sn` (N,)."""
-    u, v = local[:, 0:1], local[:, 1:2]
-    return xy[:, 0] + u * c - v * sn, xy[:, 1] + u * sn + v * c
+def _placed(xy, c, sn, u, v):
+    """World (x, y) components (I J, N) of the local points on the grid of `u` (I,) along the
+    foot by `v` (J,) across it (a meshgrid, "ij": the order of `FootGeometry.samples`) of
+    footprints at `xy` (N, 2) turned by the yaw whose cosine and sine are `c`, `sn` (N,):
+    x + u c - v s and y + u s + v c, each product made once per grid line."""
+    n, u, v = len(xy), u[:, None, None], v[None, :, None]
+    x = (xy[:, 0] + u * c) - v * sn
+    y = (xy[:, 1] + u * sn) + v * c
+    return x.reshape(-1, n), y.reshape(-1, n)
 
 
 def crossed_edges(survey: Survey, s, ball: float) -> np.ndarray:
