@@ -245,35 +245,39 @@ class MeshTerrain(Terrain):
         then hits those same heights, so its height is that of the sub-cell's centre (tested
         as any point is), or of its one candidate. A sub-cell no candidate touches has none.
         Also the candidates touching each sub-cell without one height, as (sub-cell, triangle)
-        rows. Computed on the flat list of (cell, candidate, sub-cell) rows."""
+        rows. Computed on the (candidate pair, sub-cell) rows, a pair a row of (P, k) arrays
+        (flattened where rows are counted: pair-major)."""
         n, k = len(cells), sub * sub
         owner, tri = self._pairs(cells)
         z = self.triangles[tri, 0, 2]
         twin_of = _groups(owner, z, self._depth.take(tri))  # the same cell, height and depth
         ix, iy = np.divmod(cells, self.shape[1])
         gx, gy = self._lattice(0, ix, sub), self._lattice(1, iy, sub)  # (n, sub + 1) edges
-        inside = self._corners_inside(owner, tri, gx, gy)  # (P * (sub + 1) ** 2,)
-        pair, s = np.divmod(np.arange(len(tri) * k), k)  # rows; s = a * sub + b
-        a, b, o, t = s // sub, s % sub, owner.take(pair), tri.take(pair)
-        touch = self._touching(t, gx[o, a], gx[o, a + 1], gy[o, b], gy[o, b + 1])
-        corner = (pair * (sub + 1) + a) * (sub + 1) + b  # of the sub-cell's first corner
-        cover = touch & inside.take(corner) & inside.take(corner + sub + 1)
-        cover &= inside.take(corner + 1) & inside.take(corner + sub + 2)
-        group, twin_group = o * k + s, twin_of.take(pair) * k + s  # (cell, sub-cell)
+        px, py = gx.take(owner, axis=0), gy.take(owner, axis=0)  # (P, sub + 1): each pair's cell's
+        inside = self._corners_inside(tri, px, py)  # (P, sub + 1, sub + 1)
+        s = np.arange(k)  # the sub-cells, s = a * sub + b
+        a, b = s // sub, s % sub
+        touch = self._touching(tri[:, None], px[:, a], px[:, a + 1], py[:, b], py[:, b + 1])  # (P, k)
+        cover = touch & inside[:, a, b] & inside[:, a + 1, b]  # its four corners within
+        cover &= inside[:, a, b + 1] & inside[:, a + 1, b + 1]
+        group = (owner[:, None] * k + s).reshape(-1)  # (cell, sub-cell) of each row
+        twin_group = (twin_of[:, None] * k + s).reshape(-1)
+        touch, cover = touch.reshape(-1), cover.reshape(-1)
         twin = np.bincount(twin_group, cover, (twin_of.max(initial=0) + 1) * k).take(twin_group) > 0
-        bad = np.bincount(group, touch & ~(self._flat.take(t) & (cover | twin)), n * k) > 0
+        level = np.repeat(self._flat.take(tri), k)
+        bad = np.bincount(group, touch & ~(level & (cover | twin)), n * k) > 0
         one = ~bad & (np.bincount(group, cover, n * k) > 0)
         touching = np.bincount(group, touch, n * k)
         out = np.where(touching > 0, np.nan, -np.inf)
         alone = one & (touching == 1)
-        out[alone] = np.bincount(group, touch * z.take(pair), n * k)[alone]
+        out[alone] = np.bincount(group, touch * np.repeat(z, k), n * k)[alone]
         many = np.nonzero(one & (touching > 1))[0]
         if len(many):
             c, a, b = many // k, many % k // sub, many % sub
             cx, cy = 0.5 * (gx[c, a] + gx[c, a + 1]), 0.5 * (gy[c, b] + gy[c, b + 1])
             out[many] = self._in_chunks(cx, cy, None, cells.take(c), False)  # at their centres
         keep = touch & np.isnan(out).take(group)
-        return out.reshape(n, k), group[keep], t[keep]
+        return out.reshape(n, k), group[keep], np.repeat(tri, k)[keep]
 
     def _pairs(self, cells):
         """(cell's row in `cells`, candidate triangle) of every candidate of `cells`."""
@@ -287,15 +291,13 @@ class MeshTerrain(Terrain):
         """(len(i), sub + 1) coordinates on `axis` of the sub-cell edges of cell indices `i`."""
         return self.origin[axis] + self.cell * (i[:, None] + np.arange(sub + 1) / sub)
 
-    def _corners_inside(self, owner, tri, gx, gy):
-        """(P * (sub + 1) ** 2,) whether each sub-cell corner of the pair's cell lies strictly
-        within the pair's triangle (no tolerance): a sub-cell whose four corners do lies
-        wholly within it (a triangle is convex)."""
-        m = gx.shape[1]
-        pair, corner = np.divmod(np.arange(len(tri) * m * m), m * m)
-        o = owner.take(pair)
-        r = self._rows.take(tri.take(pair), axis=1)
-        px, py = gx[o, corner // m] - r[0], gy[o, corner % m] - r[1]
+    def _corners_inside(self, tri, gx, gy):
+        """(P, sub + 1, sub + 1) whether each sub-cell corner of the pair's cell (its lattice
+        lines `gx`, `gy`, (P, sub + 1)) lies strictly within the pair's triangle (no
+        tolerance): a sub-cell whose four corners do lies wholly within it (a triangle is
+        convex)."""
+        r = self._rows.take(tri, axis=1)[:, :, None, None]  # (9, P, 1, 1)
+        px, py = gx[:, :, None] - r[0], gy[:, None, :] - r[1]  # (P, sub + 1, 1), (P, 1, sub + 1)
         u, v = px * r[2] + py * r[3], px * r[4] + py * r[5]
         return (u >= 0) & (v >= 0) & (u + v <= 1)
 
