@@ -208,10 +208,10 @@ def _placed(xy, c, sn, u, v):
     foot by `v` (J,) across it (a meshgrid, "ij": the order of `FootGeometry.samples`) of
     footprints at `xy` (N, 2) turned by the yaw whose cosine and sine are `c`, `sn` (N,):
     x + u c - v s and y + u s + v c, each product made once per grid line."""
-    n, u, v = len(xy), u[:, None, None], v[None, :, None]
+    shape, u, v = (len(u) * len(v), len(xy)), u[:, None, None], v[None, :, None]
     x = (xy[:, 0] + u * c) - v * sn
     y = (xy[:, 1] + u * sn) + v * c
-    return x.reshape(-1, n), y.reshape(-1, n)
+    return x.reshape(shape), y.reshape(shape)
 
 
 def crossed_edges(survey: Survey, s, ball: float) -> np.ndarray:
