@@ -99,15 +99,25 @@ class Survey:
 
     CHUNK = 8192  # footprints fitted at once: the temporaries of a whole route's survey
     # (about 30 arrays of N x 21) would take hundreds of MiB on a 2000-step walk
+    PIECE = 4096  # ... in pieces of at most this many: a piece's temporaries (21 x 4096
+    # doubles) are re-used by the allocator rather than mapped afresh, and its plane fit is a
+    # product OpenBLAS makes on one thread
 
     def fit(self, xy, yaw):
         """The sole fitted at ground points `xy` (N, 2) with yaws (N,): see footprint. Fitted
-        CHUNK footprints at a time (each row is fitted on its own)."""
-        if len(xy) <= self.CHUNK:
+        CHUNK footprints at a time, each chunk in pieces of at most PIECE; each row is fitted
+        on its own (the plane's product is the same for a row in any matrix of two or more
+        rows; a chunk of one row stays one, as numpy takes a single row another way)."""
+        if len(xy) <= self.PIECE:
             return self._fit(xy, yaw)
-        parts = [
-            self._fit(xy[i : i + self.CHUNK], yaw[i : i + self.CHUNK]) for i in range(0, len(xy), self.CHUNK)
-        ]
+        ends = []
+        for start in range(0, len(xy), self.CHUNK):
+            end = min(start + self.CHUNK, len(xy))
+            cut = list(range(start + self.PIECE, end, self.PIECE))
+            if cut and end - cut[-1] == 1:  # no piece of one row where the chunk had more
+                cut[-1] -= 1
+            ends += [*cut, end]
+        parts = [self._fit(xy[i:j], yaw[i:j]) for i, j in zip([0, *ends[:-1]], ends)]
         return {key: np.concatenate([p[key] for p in parts]) for key in parts[0]}
 
     def _fit(self, xy, yaw):
