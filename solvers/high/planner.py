@@ -154,7 +154,9 @@ class _Steps:
         self.Lv = self.L0  # eq. 1's length at the current speed (ramped), before turns shorten it
         self.durations = [self.T0, self.T0]  # per footprint: the step that lands on it
         self.threshold = math.radians(opts.turn_threshold_deg)
-        self._nominals, self._windows = {}, {}  # per step: what its look-ahead asks twice
+        # per step, what its look-ahead asks twice, and what the step before asked: its
+        # look-ahead's next step is often this one (each keyed on everything it depends on)
+        self._nominals, self._windows = _Recent(), _Recent()
 
     def walk(self):
         """Footprints until the route's end (or the first place no footprint fits)."""
@@ -173,8 +175,8 @@ class _Steps:
             self.z_of[k % 2] = sv.sides[side]["z"][sv.index(s_k)]
             self.s_prev_side[side] = s_k
             self.L_prev, self.s_prev, self.side, self.k = s_k - s_prev, s_k, 1 - side, k + 1
-            self._nominals.clear()
-            self._windows.clear()
+            self._nominals.step()
+            self._windows.step()
             if final:
                 break
 
@@ -300,6 +302,29 @@ class _Steps:
         peak = np.maximum.accumulate(d["lane_low"][isame : i1 + 1])[i0 - isame :]
         ok &= peak - np.maximum(z_same, z) <= max_rise
         return ok
+
+
+class _Recent:
+    """A cache of this step's entries and the step before's: a walk's steps ask for what their
+    neighbours asked, never for what steps further back did (so it stays a few entries long)."""
+
+    def __init__(self):
+        self._now, self._before = {}, {}
+
+    def __contains__(self, key):
+        return key in self._now or key in self._before
+
+    def __getitem__(self, key):
+        if key not in self._now:
+            self._now[key] = self._before[key]
+        return self._now[key]
+
+    def __setitem__(self, key, value):
+        self._now[key] = value
+
+    def step(self):
+        """The next step: this step's entries become the step before's."""
+        self._before, self._now = self._now, {}
 
 
 def plan_from_footprints(
