@@ -222,12 +222,10 @@ class MeshTerrain(Terrain):
         tri_id = np.repeat(np.arange(len(lo)), counts)
         local = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
         cx, cy = np.divmod(local, ny.take(tri_id))  # y fastest: each triangle's cells in order
+        keep = _touches(self._edges, tri_id, cx, cy, i0, nx, ny, self.origin, self.cell)
+        keep |= (counts == 1).take(tri_id)  # a triangle within one cell touches it
         cx += i0[:, 0].take(tri_id)
         cy += i0[:, 1].take(tri_id)
-        spans = np.nonzero(counts.take(tri_id) > 1)[0]  # a triangle within one cell touches it
-        keep = np.ones(len(tri_id), bool)
-        pairs = tri_id.take(spans), cx.take(spans), cy.take(spans)
-        keep[spans] = _touches(self._edges, *pairs, self.origin, self.cell)
         cell_id = cx
         cell_id *= self.shape[1]
         cell_id += cy
@@ -575,20 +573,29 @@ def _edge_planes(tri_xy):
     return n, np.sum(n * a, -1)
 
 
-def _touches(edges, tri, cx, cy, origin, cell, margin=1e-6):
+def _touches(edges, tri, qx, qy, i0, nx, ny, origin, cell, margin=1e-6):
     """(P,) whether each triangle `tri` (of `edges`, their `_edge_planes`) may touch its
-    square grid cell (cx, cy): [corner, corner + cell]² grown by `margin`, the corner at
-    origin + cell (cx, cy): no edge of it has the whole cell outside. The bounding boxes
-    already overlap, so the axes' test is done. Written per edge and axis: arithmetic over a
-    last axis of 2 or 3 is numpy's slow case."""
+    square grid cell, the (qx, qy)-th of the triangle's bounding box of nx by ny cells from
+    cell i0 (T, 2): [corner, corner + cell]² grown by `margin`, the corner at origin + cell
+    (cx, cy): no edge of it has the whole cell outside. The bounding boxes already overlap,
+    so the axes' test is done. An edge's reach into a cell is a sum of its reach along x,
+    which depends on the cell's column only, and along y (its row): each is made once per
+    triangle and column (row), then added per cell. Written per edge and axis: arithmetic
+    over a last axis of 2 or 3 is numpy's slow case."""
     normals, offsets = edges
-    x, y = origin[0] + cell * cx, origin[1] + cell * cy
-    x_lo, x_hi, y_lo, y_hi = x - margin, x + cell + margin, y - margin, y + cell + margin
+    lines = []  # per axis: each line's triangle, its coordinates from .. to, and the first's index
+    for axis, n in ((0, nx), (1, ny)):
+        owner = np.repeat(np.arange(len(n)), n)
+        first = np.cumsum(n) - n
+        at = origin[axis] + cell * (np.arange(len(owner)) - first.take(owner) + i0[:, axis].take(owner))
+        lines.append((owner, at - margin, at + cell + margin, first))
+    (col_tri, x_lo, x_hi, col_first), (row_tri, y_lo, y_hi, row_first) = lines
+    col, row = col_first.take(tri) + qx, row_first.take(tri) + qy
     ok = np.ones(len(tri), bool)
     for e in range(3):
-        nx, ny = normals[:, e, 0].take(tri), normals[:, e, 1].take(tri)
-        reach = np.maximum(nx * x_lo, nx * x_hi) + np.maximum(ny * y_lo, ny * y_hi)
-        ok &= reach >= offsets[:, e].take(tri)  # the cell's furthest corner inward
+        a, b = normals[:, e, 0].take(col_tri), normals[:, e, 1].take(row_tri)
+        along_x, along_y = np.maximum(a * x_lo, a * x_hi), np.maximum(b * y_lo, b * y_hi)
+        ok &= along_x.take(col) + along_y.take(row) >= offsets[:, e].take(tri)  # the furthest corner inward
     return ok
 
 
