@@ -130,6 +130,9 @@ class MeshTerrain(Terrain):
     FINE, FINE_CELLS = 0.1, 100_000  # m, cells: see __init__
     SUB = 4  # a cell whose points do not all have one height is divided SUB x SUB (_examine)
     ROWS = 1 << 18  # (cell, candidate, sub-cell) rows examined at once
+    BLOCK = 1 << 15  # query points answered at once: their temporaries (a few tens of them,
+    # 256 KiB each) stay in cache and are re-used, where a survey's hundreds of thousands of
+    # points at once would have the allocator map fresh pages for every one
 
     def __init__(
         self,
@@ -195,14 +198,19 @@ class MeshTerrain(Terrain):
             offsets.T.copy(),
         )
         n_cells = len(self._cell_start) - 1
-        self._cell_const = np.full(n_cells + 1, np.nan)  # a cell's one height, or NaN
+        # a cell's one height (-inf: none), NaN where its points may differ, +inf until it is
+        # examined (no height is infinite)
+        self._cell_const = np.full(n_cells + 1, np.inf)
         self._cell_const[-1] = -np.inf  # past the last cell: nothing
-        self._known = np.zeros(n_cells + 1, bool)
-        self._known[-1] = True
         self._sub_block = np.full(n_cells + 1, -1)  # cell -> its row of _sub_const, -1: undivided
         self._sub_const = np.empty((0, self.SUB * self.SUB))
         self._sub_tris = np.empty(0, np.int64)  # the candidates that touch each sub-cell
         self._sub_begin, self._sub_count = np.empty(0, np.int64), np.empty(0, np.int64)  # of one
+
+    @property
+    def _known(self):
+        """(cells + 1,) bool: which cells a query has reached (and so examined)."""
+        return self._cell_const != np.inf
 
     def _bucket(self, lo, hi):
         """Candidate lists: the triangles that touch each grid cell (those whose bounding box
@@ -213,17 +221,19 @@ class MeshTerrain(Terrain):
         counts = nx * ny
         tri_id = np.repeat(np.arange(len(lo)), counts)
         local = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
-        cx = i0[tri_id, 0] + local % nx[tri_id]
-        cy = i0[tri_id, 1] + local // nx[tri_id]
-        corner = self.origin + self.cell * np.stack([cx, cy], -1)
-        normals, offsets = self._edges
-        spans = (counts > 1)[tri_id]  # a triangle within one cell touches it
-        keep = np.ones(len(tri_id), bool)
-        keep[spans] = _touches(normals[tri_id[spans]], offsets[tri_id[spans]], corner[spans], self.cell)
-        tri_id, cell_id = tri_id[keep], (cx * self.shape[1] + cy)[keep]
-        order = np.argsort(cell_id, kind="stable")
-        self._cell_tris = tri_id[order]
-        self._cell_start = np.searchsorted(cell_id[order], np.arange(self.shape[0] * self.shape[1] + 1))
+        cx, cy = np.divmod(local, ny.take(tri_id))  # y fastest: each triangle's cells in order
+        keep = _touches(self._edges, tri_id, cx, cy, i0, nx, ny, self.origin, self.cell)
+        keep |= (counts == 1).take(tri_id)  # a triangle within one cell touches it
+        cx += i0[:, 0].take(tri_id)
+        cy += i0[:, 1].take(tri_id)
+        cell_id = cx
+        cell_id *= self.shape[1]
+        cell_id += cy
+        tri_id, cell_id = tri_id[keep], cell_id[keep]
+        order = np.argsort(cell_id, kind="stable")  # by cell, then triangle
+        self._cell_tris = tri_id.take(order)
+        n_cells = self.shape[0] * self.shape[1]
+        self._cell_start = np.concatenate([[0], np.cumsum(np.bincount(cell_id, minlength=n_cells))])
 
     def _constants(self, cells, sub):
         """(len(cells), sub * sub) the one height (-inf: none) every point of each cell's
@@ -233,35 +243,39 @@ class MeshTerrain(Terrain):
         then hits those same heights, so its height is that of the sub-cell's centre (tested
         as any point is), or of its one candidate. A sub-cell no candidate touches has none.
         Also the candidates touching each sub-cell without one height, as (sub-cell, triangle)
-        rows. Computed on the flat list of (cell, candidate, sub-cell) rows."""
+        rows. Computed on the (candidate pair, sub-cell) rows, a pair a row of (P, k) arrays
+        (flattened where rows are counted: pair-major)."""
         n, k = len(cells), sub * sub
         owner, tri = self._pairs(cells)
         z = self.triangles[tri, 0, 2]
         twin_of = _groups(owner, z, self._depth.take(tri))  # the same cell, height and depth
         ix, iy = np.divmod(cells, self.shape[1])
         gx, gy = self._lattice(0, ix, sub), self._lattice(1, iy, sub)  # (n, sub + 1) edges
-        inside = self._corners_inside(owner, tri, gx, gy)  # (P * (sub + 1) ** 2,)
-        pair, s = np.divmod(np.arange(len(tri) * k), k)  # rows; s = a * sub + b
-        a, b, o, t = s // sub, s % sub, owner.take(pair), tri.take(pair)
-        touch = self._touching(t, gx[o, a], gx[o, a + 1], gy[o, b], gy[o, b + 1])
-        corner = (pair * (sub + 1) + a) * (sub + 1) + b  # of the sub-cell's first corner
-        cover = touch & inside.take(corner) & inside.take(corner + sub + 1)
-        cover &= inside.take(corner + 1) & inside.take(corner + sub + 2)
-        group, twin_group = o * k + s, twin_of.take(pair) * k + s  # (cell, sub-cell)
+        px, py = gx.take(owner, axis=0), gy.take(owner, axis=0)  # (P, sub + 1): each pair's cell's
+        inside = self._corners_inside(tri, px, py)  # (P, sub + 1, sub + 1)
+        s = np.arange(k)  # the sub-cells, s = a * sub + b
+        a, b = s // sub, s % sub
+        touch = self._touching(tri[:, None], px[:, a], px[:, a + 1], py[:, b], py[:, b + 1])  # (P, k)
+        cover = touch & inside[:, a, b] & inside[:, a + 1, b]  # its four corners within
+        cover &= inside[:, a, b + 1] & inside[:, a + 1, b + 1]
+        group = (owner[:, None] * k + s).reshape(-1)  # (cell, sub-cell) of each row
+        twin_group = (twin_of[:, None] * k + s).reshape(-1)
+        touch, cover = touch.reshape(-1), cover.reshape(-1)
         twin = np.bincount(twin_group, cover, (twin_of.max(initial=0) + 1) * k).take(twin_group) > 0
-        bad = np.bincount(group, touch & ~(self._flat.take(t) & (cover | twin)), n * k) > 0
+        level = np.repeat(self._flat.take(tri), k)
+        bad = np.bincount(group, touch & ~(level & (cover | twin)), n * k) > 0
         one = ~bad & (np.bincount(group, cover, n * k) > 0)
         touching = np.bincount(group, touch, n * k)
         out = np.where(touching > 0, np.nan, -np.inf)
         alone = one & (touching == 1)
-        out[alone] = np.bincount(group, touch * z.take(pair), n * k)[alone]
+        out[alone] = np.bincount(group, touch * np.repeat(z, k), n * k)[alone]
         many = np.nonzero(one & (touching > 1))[0]
         if len(many):
             c, a, b = many // k, many % k // sub, many % sub
             cx, cy = 0.5 * (gx[c, a] + gx[c, a + 1]), 0.5 * (gy[c, b] + gy[c, b + 1])
             out[many] = self._in_chunks(cx, cy, None, cells.take(c), False)  # at their centres
         keep = touch & np.isnan(out).take(group)
-        return out.reshape(n, k), group[keep], t[keep]
+        return out.reshape(n, k), group[keep], np.repeat(tri, k)[keep]
 
     def _pairs(self, cells):
         """(cell's row in `cells`, candidate triangle) of every candidate of `cells`."""
@@ -275,15 +289,13 @@ class MeshTerrain(Terrain):
         """(len(i), sub + 1) coordinates on `axis` of the sub-cell edges of cell indices `i`."""
         return self.origin[axis] + self.cell * (i[:, None] + np.arange(sub + 1) / sub)
 
-    def _corners_inside(self, owner, tri, gx, gy):
-        """(P * (sub + 1) ** 2,) whether each sub-cell corner of the pair's cell lies strictly
-        within the pair's triangle (no tolerance): a sub-cell whose four corners do lies
-        wholly within it (a triangle is convex)."""
-        m = gx.shape[1]
-        pair, corner = np.divmod(np.arange(len(tri) * m * m), m * m)
-        o = owner.take(pair)
-        r = self._rows.take(tri.take(pair), axis=1)
-        px, py = gx[o, corner // m] - r[0], gy[o, corner % m] - r[1]
+    def _corners_inside(self, tri, gx, gy):
+        """(P, sub + 1, sub + 1) whether each sub-cell corner of the pair's cell (its lattice
+        lines `gx`, `gy`, (P, sub + 1)) lies strictly within the pair's triangle (no
+        tolerance): a sub-cell whose four corners do lies wholly within it (a triangle is
+        convex)."""
+        r = self._rows.take(tri, axis=1)[:, :, None, None]  # (9, P, 1, 1)
+        px, py = gx[:, :, None] - r[0], gy[:, None, :] - r[1]  # (P, sub + 1, 1), (P, 1, sub + 1)
         u, v = px * r[2] + py * r[3], px * r[4] + py * r[5]
         return (u >= 0) & (v >= 0) & (u + v <= 1)
 
@@ -305,19 +317,45 @@ class MeshTerrain(Terrain):
         where it has one (`_constants`), else every candidate of its cell tested (`_tested`)."""
         shape = np.shape(x)
         x, y = np.asarray(x, float).reshape(-1), np.asarray(y, float).reshape(-1)
-        cid, fx, fy = self._cells(x, y)
+        cid = self._cells(x, y)[0]
         if winner or below is not None:
             lim = None if below is None else np.broadcast_to(np.asarray(below, float), shape).reshape(-1)
             return self._in_chunks(x, y, lim, cid, winner)
-        new = ~self._known.take(cid)
-        if new.any():
-            reached = np.zeros(len(self._known), bool)
-            reached[cid[new]] = True  # the cells, without sorting the points
+        best, some = self._lookup(cid)
+        self._reach([self._unreached(cid, best, some)])
+        return self._examined_heights(x, y, cid, best, some)
+
+    def _lookup(self, cid, out=None):
+        """(the one heights of cells `cid` as they are now, +inf where a cell is not examined
+        yet; the points whose cell has no one height, or is not examined)."""
+        best = self._cell_const.take(cid, out=out, mode="clip")  # every cid is a cell
+        some = best < np.inf
+        return best, np.nonzero(np.logical_not(some, out=some))[0]
+
+    @staticmethod
+    def _unreached(cid, best, some):
+        """The cells (with repeats) of the points `some` that `_lookup` found not examined."""
+        return cid.take(some)[best.take(some) == np.inf]
+
+    def _reach(self, cells):
+        """Examine the cells of the arrays `cells` (with repeats), all at once."""
+        cells = [c for c in cells if len(c)]
+        if cells:
+            reached = np.zeros(len(self._cell_const), bool)
+            for c in cells:
+                reached[c] = True  # the cells, without sorting the points
             self._examine(np.nonzero(reached)[0])
-        best = self._cell_const.take(cid)
-        some = np.nonzero(np.isnan(best))[0]
+
+    def _examined_heights(self, x, y, cid, best, some):
+        """_query's heights, in `best` (`_lookup`'s, with its points `some`), of points whose
+        cells `cid` are all examined now."""
         if len(some):
-            best[some], sub = self._sub_heights(fx.take(some), fy.take(some), cid.take(some))
+            late = some[best.take(some) == np.inf]  # examined since the lookup
+            if len(late):
+                best[late] = self._cell_const.take(cid.take(late))
+            some = some[np.isnan(best.take(some))]
+        if len(some):
+            best[some], sub = self._sub_heights(x.take(some), y.take(some), cid.take(some))
             tested = np.isnan(best.take(some))
             other, sub = some[tested], sub[tested]
             if len(other):  # tested on the candidates that touch their sub-cells
@@ -350,7 +388,7 @@ class MeshTerrain(Terrain):
         made once: only for cells the queries reach; sub-cells about ROWS (cell, candidate,
         sub-cell) rows at a time, so a dense mesh's examination stays a few tens of MiB."""
         one = self._constants(cells, 1)[0][:, 0]
-        self._cell_const[cells], self._known[cells] = one, True
+        self._cell_const[cells] = one
         split = cells[np.isnan(one)]
         if len(split):
             rows = np.cumsum(np.diff(self._cell_start).take(split)) * (self.SUB * self.SUB)
@@ -369,24 +407,44 @@ class MeshTerrain(Terrain):
         self._sub_count = np.concatenate([self._sub_count, counts])
         self._sub_tris = np.concatenate([self._sub_tris, tris[np.argsort(group, kind="stable")]])
 
-    def _sub_heights(self, fx, fy, cid):
+    def _sub_heights(self, x, y, cid):
         """(the one height of each point's sub-cell or NaN, the sub-cell's number) of points
-        in examined cells without one height; `fx`, `fy` their place in cells (`_cells`)."""
-        sx = ((fx - fx.astype(np.int64)) * self.SUB).astype(np.int64)  # exact: a power of two
-        sy = ((fy - fy.astype(np.int64)) * self.SUB).astype(np.int64)
-        sub = self._sub_block.take(cid) * (self.SUB * self.SUB) + sx * self.SUB + sy
+        (x, y) in examined cells `cid` without one height."""
+        fx, fy = self._place(x, y)
+        k = self.SUB  # a power of two: k f is exact, and trunc(k f) = k trunc(f) + the sub-cell
+        sub = self._sub_block.take(cid)
+        sub *= k * k
+        sx = (fx * k).astype(np.int64)
+        sx &= k - 1
+        sx *= k
+        sub += sx
+        sy = (fy * k).astype(np.int64)
+        sy &= k - 1
+        sub += sy
         return self._sub_const.reshape(-1).take(sub), sub
+
+    def _place(self, x, y):
+        """The points' place in cells along x and y."""
+        fx = x - self.origin[0]  # as _bucket divides
+        fx /= self.cell
+        fy = y - self.origin[1]
+        fy /= self.cell
+        return fx, fy
 
     def _cells(self, x, y):
         """Grid cell of each point (points off the grid get the empty cell past the last),
-        and its place in cells along x and y."""
-        fx = (x - self.origin[0]) / self.cell  # as _bucket divides
-        fy = (y - self.origin[1]) / self.cell
+        and its place in cells along x and y (`_place`)."""
+        fx, fy = self._place(x, y)
         ix, iy = fx.astype(np.int64), fy.astype(np.int64)  # truncated: a point before the grid
-        inside = (fx >= 0) & (fy >= 0) & (ix < self.shape[0]) & (iy < self.shape[1])  # is caught by f >= 0
-        ix *= self.shape[1]
+        n_x, n_y = self.shape
+        # is caught by f >= 0; past it, i < n is f < n. Points all on the grid (the usual
+        # case) are seen from the extremes, without a mask
+        on_grid = len(fx) == 0 or bool(fx.min() >= 0 and fy.min() >= 0 and fx.max() < n_x and fy.max() < n_y)
+        outside = None if on_grid else ~((fx >= 0) & (fy >= 0) & (ix < n_x) & (iy < n_y))
+        ix *= n_y
         ix += iy
-        ix[~inside] = len(self._cell_start) - 1  # past the last cell: no candidates
+        if outside is not None:
+            ix[outside] = len(self._cell_start) - 1  # past the last cell: no candidates
         return ix, fx, fy
 
     def _tested(self, x, y, lim, cid, winner, lists=None):
@@ -457,8 +515,25 @@ class MeshTerrain(Terrain):
         return self.height_at(xy[..., 0], xy[..., 1], below)
 
     def height_at(self, x, y, below=None):
-        z = self._query(x, y, below)
-        return np.where(np.isfinite(z), z, np.nan).reshape(np.shape(x))
+        """`height` of points given as their x and y components. Many points are answered
+        BLOCK at a time, in two passes: their cells, and every cell not examined yet examined
+        at once; then their heights (each point's height is its own, however they are
+        grouped)."""
+        shape = np.shape(x)
+        if below is not None or np.size(x) <= self.BLOCK:
+            z = self._query(x, y, below)  # a new array: -inf where there is no ground
+        else:
+            x, y = np.asarray(x, float).reshape(-1), np.asarray(y, float).reshape(-1)
+            blocks = [slice(i, i + self.BLOCK) for i in range(0, len(x), self.BLOCK)]
+            cid, z, some = np.empty(len(x), np.int64), np.empty(len(x)), []
+            for b in blocks:
+                cid[b] = self._cells(x[b], y[b])[0]
+                some.append(self._lookup(cid[b], out=z[b])[1])
+            self._reach([self._unreached(cid[b], z[b], p) for b, p in zip(blocks, some)])
+            for b, p in zip(blocks, some):
+                self._examined_heights(x[b], y[b], cid[b], z[b], p)  # in place
+        np.copyto(z, np.nan, where=z == -np.inf)
+        return z.reshape(shape)
 
     def normal(self, xy, below=None):
         """Unit normal (..., 3) of the triangle `height` finds, NaN where there is none."""
@@ -498,17 +573,29 @@ def _edge_planes(tri_xy):
     return n, np.sum(n * a, -1)
 
 
-def _touches(normals, offsets, corner, cell, margin=1e-6):
-    """(P,) whether each triangle (its `_edge_planes`) may touch its square cell
-    [corner, corner + cell]² grown by `margin`: no edge of it has the whole cell outside.
-    The bounding boxes already overlap, so the axes' test is done. Written per edge and axis:
-    arithmetic over a last axis of 2 or 3 is numpy's slow case."""
-    lo, hi = corner - margin, corner + cell + margin
-    ok = np.ones(len(corner), bool)
+def _touches(edges, tri, qx, qy, i0, nx, ny, origin, cell, margin=1e-6):
+    """(P,) whether each triangle `tri` (of `edges`, their `_edge_planes`) may touch its
+    square grid cell, the (qx, qy)-th of the triangle's bounding box of nx by ny cells from
+    cell i0 (T, 2): [corner, corner + cell]² grown by `margin`, the corner at origin + cell
+    (cx, cy): no edge of it has the whole cell outside. The bounding boxes already overlap,
+    so the axes' test is done. An edge's reach into a cell is a sum of its reach along x,
+    which depends on the cell's column only, and along y (its row): each is made once per
+    triangle and column (row), then added per cell. Written per edge and axis: arithmetic
+    over a last axis of 2 or 3 is numpy's slow case."""
+    normals, offsets = edges
+    lines = []  # per axis: each line's triangle, its coordinates from .. to, and the first's index
+    for axis, n in ((0, nx), (1, ny)):
+        owner = np.repeat(np.arange(len(n)), n)
+        first = np.cumsum(n) - n
+        at = origin[axis] + cell * (np.arange(len(owner)) - first.take(owner) + i0[:, axis].take(owner))
+        lines.append((owner, at - margin, at + cell + margin, first))
+    (col_tri, x_lo, x_hi, col_first), (row_tri, y_lo, y_hi, row_first) = lines
+    col, row = col_first.take(tri) + qx, row_first.take(tri) + qy
+    ok = np.ones(len(tri), bool)
     for e in range(3):
-        nx, ny = normals[:, e, 0], normals[:, e, 1]
-        reach = np.maximum(nx * lo[:, 0], nx * hi[:, 0]) + np.maximum(ny * lo[:, 1], ny * hi[:, 1])
-        ok &= reach >= offsets[:, e]  # the cell's furthest corner inward
+        a, b = normals[:, e, 0].take(col_tri), normals[:, e, 1].take(row_tri)
+        along_x, along_y = np.maximum(a * x_lo, a * x_hi), np.maximum(b * y_lo, b * y_hi)
+        ok &= along_x.take(col) + along_y.take(row) >= offsets[:, e].take(tri)  # the furthest corner inward
     return ok
 
 
