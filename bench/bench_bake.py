@@ -25,8 +25,8 @@ FLIGHTS = 4  # about 100 steps, as bench_planning
 # like the held-out course (137 steps, 1866 frames, "more terrain objects"): 138 steps,
 # 1898 frames, the floor stretches, flights and landings 21 objects
 HELD_OUT = dict(flights=5, flat=5.0, split=True)
-REPEAT = 5
-FRESH = 3  # fresh files for the first Generate
+REPEAT = 9
+FRESH = 7  # fresh files for the first Generate
 
 
 def main():

@@ -15,7 +15,7 @@ ROUTE = 14.0  # m of floor: 20 steps at 1.33 m/s
 # an upper-body slider, a swing slider (stance feet and pelvis kept), one the whole lower body
 # feels, and the speed (a re-plan over the kept terrain survey)
 SLIDERS = ("arm_swing", "clearance", "knee_stance", "speed")
-REPEAT = 7
+REPEAT = 9
 FRAME_BUDGET = 1 / 30
 
 
