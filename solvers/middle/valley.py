@@ -79,9 +79,8 @@ class ValleyProblem:
     foot_axes: tuple = None  # ((n, 2, M, 3) forward, up)
     knee_dir: np.ndarray = None  # (n, 2, M, 3)
     level: np.ndarray = None  # (n,) 1 where both feet are on level ground: the landing rule holds
-    probe: np.ndarray = (
-        None  # (n, 2) each portion's sample where the provisional hip is farthest from the ankle
-    )
+    # (n, 2) each portion's sample where the provisional hip is farthest from the ankle
+    probe: np.ndarray = None
 
     def subset(self, rows) -> ValleyProblem:
         """The problem restricted to some valleys (every per-valley array sliced)."""
@@ -125,9 +124,7 @@ def valley_problem(
     _, rot = model.world(base, times)
     hip_offset = np.einsum("...ij,...j->...i", rot, model.hip_offsets[leg_side][:, :, None, :])
     foot_rot = t_foot[..., :3, :3]
-    x, y = model.plan.path.to_world(base[..., 0], base[..., 1])
-    hip = np.stack([x, y, base[..., 2]], -1) + hip_offset
-    probe = np.argmax(np.sum((hip - ankle) ** 2, axis=-1), axis=-1)
+    probe = np.argmax(_apart(_hips(model, base, weight, hip_offset, 0.0, 0.0), ankle), axis=-1)
     return ValleyProblem(
         mds,
         times,
