@@ -71,15 +71,15 @@ class Survey:
         self._sole_axes = local[::3, 0], local[:3, 1]  # the grid's lines (samples' meshgrid)
         self._behind_axes = u, v
         self.sides = {side: self._survey(side, lateral, toe_out) for side in (LEFT, RIGHT)}
-        self.at_ball = self.index(self.s + foot.ball)  # the sample under the ball of a foot at each
+        at_ball = self.index(self.s + foot.ball)  # the sample under the ball of a foot at each
         centre = terrain.height(path.point(self.s))
         self.centre = centre
         dz = np.diff(np.nan_to_num(centre, nan=-10.0))
         self.up = np.concatenate([[0], np.cumsum(dz > opts.riser)])
         self.down = np.concatenate([[0], np.cumsum(dz < -opts.riser)])
         # the riser counts under the ball of a foot at each sample (int32: a long walk's memory)
-        self.up_at_ball = self.up.take(self.at_ball).astype(np.int32)
-        self.down_at_ball = self.down.take(self.at_ball).astype(np.int32)
+        self.up_at_ball = self.up.take(at_ball).astype(np.int32)
+        self.down_at_ball = self.down.take(at_ball).astype(np.int32)
 
     def serves(self, path: Path, terrain, foot: FootGeometry, opts: PlanOptions, lateral, toe_out) -> bool:
         """Whether this survey is the one those inputs would make: the same route and terrain
@@ -97,8 +97,8 @@ class Survey:
         yaw = self.path.heading(s) + sign * toe_out
         return self.fit(xy, yaw)
 
-    CHUNK = 8192  # footprints fitted at once: the temporaries of a whole route's survey
-    # (about 30 arrays of N x 21) would take hundreds of MiB on a 2000-step walk
+    CHUNK = 8192  # footprints fitted at once (the PIECEs bound the temporaries; kept because a
+    # chunk of one row is fitted as numpy takes a single row, and the plans depend on it)
     PIECE = 4096  # ... in pieces of at most this many: a piece's temporaries (21 x 4096
     # doubles) are re-used by the allocator rather than mapped afresh, and its plane fit is a
     # product OpenBLAS makes on one thread

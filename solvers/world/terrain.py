@@ -120,12 +120,13 @@ class MeshTerrain(Terrain):
     point (a floor under a ceiling or a bridge deck) the one nearest `level` (the route's
     height; None: the highest) is taken; without one, the highest surface. Triangles are
     bucketed once into a uniform XY grid over `bounds` ((lo_xy, hi_xy), default their extent:
-    a floor far larger than the route costs only the route's area); a query tests only the
-    triangles touching its cell, batched in numpy. No interpolation, so stair nosings and box
+    a floor far larger than the route costs only the route's area); a height is the one height
+    of its cell or sub-cell where the triangles there give every point one, else found by
+    testing the triangles touching its sub-cell, batched in numpy. No interpolation, so stair nosings and box
     rims stay sharp. `below` (optional, per query) ignores surfaces higher than it.
     """
 
-    CHUNK = 16384  # query points per pass: the per-candidate arrays stay a few MiB
+    CHUNK = 16384  # query points tested per pass (_tested): its per-candidate arrays stay a few MiB
     MAX_CELLS = 1_000_000  # the grid coarsens rather than grow past this
     FINE, FINE_CELLS = 0.1, 100_000  # m, cells: see __init__
     SUB = 4  # a cell whose points do not all have one height is divided SUB x SUB (_examine)
@@ -312,18 +313,13 @@ class MeshTerrain(Terrain):
         return ok
 
     def _query(self, x, y, below=None, winner=False):
-        """Highest standable hit z (or -inf) per query point (x, y components, one shape);
-        with `winner`, (z, its triangle or -1): the one height of the point's cell or sub-cell
-        where it has one (`_constants`), else every candidate of its cell tested (`_tested`)."""
+        """Highest standable hit z (or -inf) per query point (x, y components, one shape) below
+        `below`, every candidate of its cell tested (`_tested`); with `winner`, (z, its
+        triangle or -1). Heights without a bound come from height_at (the one heights)."""
         shape = np.shape(x)
         x, y = np.asarray(x, float).reshape(-1), np.asarray(y, float).reshape(-1)
-        cid = self._cells(x, y)[0]
-        if winner or below is not None:
-            lim = None if below is None else np.broadcast_to(np.asarray(below, float), shape).reshape(-1)
-            return self._in_chunks(x, y, lim, cid, winner)
-        best, some = self._lookup(cid)
-        self._reach([self._unreached(cid, best, some)])
-        return self._examined_heights(x, y, cid, best, some)
+        lim = None if below is None else np.broadcast_to(np.asarray(below, float), shape).reshape(-1)
+        return self._in_chunks(x, y, lim, self._cells(x, y), winner)
 
     def _lookup(self, cid, out=None):
         """(the one heights of cells `cid` as they are now, +inf where a cell is not examined
@@ -432,8 +428,7 @@ class MeshTerrain(Terrain):
         return fx, fy
 
     def _cells(self, x, y):
-        """Grid cell of each point (points off the grid get the empty cell past the last),
-        and its place in cells along x and y (`_place`)."""
+        """Grid cell of each point (points off the grid get the empty cell past the last)."""
         fx, fy = self._place(x, y)
         ix, iy = fx.astype(np.int64), fy.astype(np.int64)  # truncated: a point before the grid
         n_x, n_y = self.shape
@@ -445,7 +440,7 @@ class MeshTerrain(Terrain):
         ix += iy
         if outside is not None:
             ix[outside] = len(self._cell_start) - 1  # past the last cell: no candidates
-        return ix, fx, fy
+        return ix
 
     def _tested(self, x, y, lim, cid, winner, lists=None):
         """The height (and with `winner` the triangle) of each point, testing every candidate
@@ -515,19 +510,20 @@ class MeshTerrain(Terrain):
         return self.height_at(xy[..., 0], xy[..., 1], below)
 
     def height_at(self, x, y, below=None):
-        """`height` of points given as their x and y components. Many points are answered
-        BLOCK at a time, in two passes: their cells, and every cell not examined yet examined
-        at once; then their heights (each point's height is its own, however they are
+        """`height` of points given as their x and y components: the one height of the point's
+        cell or sub-cell where it has one (`_constants`), else the sub-cell's candidates tested.
+        BLOCK points at a time, in two passes: their cells, and every cell not examined yet
+        examined at once; then their heights (each point's height is its own, however they are
         grouped)."""
         shape = np.shape(x)
-        if below is not None or np.size(x) <= self.BLOCK:
+        if below is not None:
             z = self._query(x, y, below)  # a new array: -inf where there is no ground
         else:
             x, y = np.asarray(x, float).reshape(-1), np.asarray(y, float).reshape(-1)
             blocks = [slice(i, i + self.BLOCK) for i in range(0, len(x), self.BLOCK)]
             cid, z, some = np.empty(len(x), np.int64), np.empty(len(x)), []
             for b in blocks:
-                cid[b] = self._cells(x[b], y[b])[0]
+                cid[b] = self._cells(x[b], y[b])
                 some.append(self._lookup(cid[b], out=z[b])[1])
             self._reach([self._unreached(cid[b], z[b], p) for b, p in zip(blocks, some)])
             for b, p in zip(blocks, some):
@@ -554,11 +550,6 @@ def _groups(*keys):
     groups = np.empty(len(order), np.int64)
     groups[order] = np.cumsum(new) - 1
     return groups
-
-
-def _take(values, rows):
-    """values[rows] of an optional array."""
-    return None if values is None else values.take(rows)
 
 
 def _edge_planes(tri_xy):

@@ -108,7 +108,7 @@ def test_level_cells_answer_as_testing_every_triangle():
 
     def tested(q, lim):  # every candidate of the point's cell tested
         x, y = q[:, 0], q[:, 1]
-        z = mesh._in_chunks(x, y, lim, mesh._cells(x, y)[0], False)
+        z = mesh._in_chunks(x, y, lim, mesh._cells(x, y), False)
         return np.where(np.isfinite(z), z, np.nan)
 
     rng = np.random.default_rng(7)
