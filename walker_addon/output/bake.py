@@ -111,13 +111,23 @@ class _Bones:
 
 def pose_bases(armature, deform: np.ndarray, sources: dict):
     """(bone names, (F, B, 4, 4) pose basis matrices) for every bone of the armature, from the
-    (F, S, 4, 4) armature-space deformations `deform` and {bone: its column in `deform`}, in
-    blocks of frames (_BLOCK)."""
+    (F, S, 4, 4) armature-space deformations `deform` and {bone: its column in `deform`}."""
+    return _bases(armature, sources, len(deform), lambda block: deform[block])
+
+
+def _bases(armature, sources: dict, frames: int, deform_of):
+    """pose_bases of `frames` frames in blocks of at most _BLOCK, `deform_of(block)` giving the
+    deformations of a block's frames."""
     bones = _Bones.of(armature, sources)
-    basis = np.empty((len(deform), len(bones.names), 4, 4))
-    for block in _blocks(len(deform)):
-        bones.pose(deform[block], basis[block])
+    basis = np.empty((frames, len(bones.names), 4, 4))
+    for block in _blocks(frames):
+        bones.pose(deform_of(block), basis[block])
     return bones.names, basis
+
+
+def _segment_sources(mapping: dict) -> dict:
+    """{bone: its segment's column in segment_deformations} of a {segment: bone} mapping."""
+    return {bone: SEGMENTS.index(seg) for seg, bone in mapping.items()}
 
 
 def _blocks(frames: int) -> list:
@@ -131,20 +141,17 @@ def walk_bases(armature, motion: Motion, mapping: dict, frame, root: str | None 
     """`pose_bases` of the walk: each mapped bone follows its segment; with `root` (a bone above
     the pelvis bone, see travel.check_root) the travel and heading go on that bone. Block by
     block of frames from the motion on: no deformation of the whole walk is made."""
-    sources = {bone: SEGMENTS.index(seg) for seg, bone in mapping.items()}
-    moved = None
+    sources, moved = _segment_sources(mapping), None
     if root is not None:
         pelvis = segment_deformations(armature, motion, frame, segments=slice(0, 1))
         moved = travel.root_deformation(armature, motion, pelvis, mapping, frame)
         sources[root] = len(SEGMENTS)
-    bones = _Bones.of(armature, sources)
-    basis = np.empty((motion.frames, len(bones.names), 4, 4))
-    for block in _blocks(motion.frames):
+
+    def deform_of(block):
         deform = segment_deformations(armature, motion, frame, block)
-        if moved is not None:
-            deform = np.concatenate([deform, moved[block, None]], axis=1)
-        bones.pose(deform, basis[block])
-    return bones.names, basis
+        return deform if moved is None else np.concatenate([deform, moved[block, None]], axis=1)
+
+    return _bases(armature, sources, motion.frames, deform_of)
 
 
 def foreign_action(armature):
@@ -253,8 +260,7 @@ def _bake_rigify(armature, motion, mapping, frame, frames, channels, overwrite, 
     pose = armature.pose.bones
     deform = segment_deformations(armature, motion, frame)
     if overwrite is not None:
-        sources = {bone: SEGMENTS.index(seg) for seg, bone in mapping.items()}
-        names, basis = pose_bases(armature, deform, sources)
+        names, basis = pose_bases(armature, deform, _segment_sources(mapping))
         moved = _deformations(armature, overwrite(names, basis))
         deform = moved[:, [names.index(mapping[s]) for s in SEGMENTS]]
     by_name = {seg: deform[:, i] for i, seg in enumerate(SEGMENTS)}
