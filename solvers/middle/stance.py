@@ -57,13 +57,6 @@ def level_steps(plan: Plan, trail, lead) -> np.ndarray:
     return flat[lead] & flat[trail] & same & ~edge
 
 
-def foot_rotation(yaw, pitch, roll, phi):
-    """Rest -> world rotation of a foot on a plane (yaw, pitch, roll) raised toe-up by `phi`
-    about its lateral axis (negative: heel up)."""
-    yaw, pitch, roll, phi = np.broadcast_arrays(*(np.asarray(x, float) for x in (yaw, pitch, roll, phi)))
-    return body_rotation(yaw, pitch, roll) @ rot_x(-phi)  # as StanceModel.transforms
-
-
 def _round_ramp(x, delta):
     """max(x, 0) with its corner rounded by a parabola over [-delta, delta]; and its slope."""
     delta = np.maximum(delta, 1e-9)

@@ -43,8 +43,8 @@ from .stance import StanceModel, _round_ramp, level_steps
 from .swing_lp import least_cost
 
 SAMPLES = 48
-# points a terrain query is given at once: a MeshTerrain answers a few calls of about this many
-# fastest (each call costs its own overhead; much larger batches run slower per point)
+# sweep points a terrain query is given at once: their stacked sub-samples stay a few MB on a
+# long walk (MeshTerrain answers in blocks of its own; one call for all ran no faster)
 QUERY_BATCH = 20000
 FOLD_AT, LOW_AT = 0.25, 0.6  # shares of the swing of the two in-between points
 # the clearance margin applies fully between these shares of the swing; it grows from nothing
@@ -321,7 +321,7 @@ class SwingModel:
         return {
             **angles,
             **{"d" + n: getattr(st, n)[k0 + 2] - v for n, v in angles.items()},
-            **{"a0": a0[:, :2], "delta": delta, "lead": lead, "trail": trail, "span": span},
+            **{"a0": a0[:, :2], "delta": delta, "lead": lead, "span": span},
             **{"lead_round": WARP_ROUND * lead, "landing": 1.0 - trail, "trail_round": WARP_ROUND * trail},
             **{"c0": v0[:, :2] * dur[:, None] - delta * d0[:, None]},
             **{"c1": v3[:, :2] * dur[:, None] - delta * d1[:, None]},
@@ -391,7 +391,7 @@ class SwingModel:
         h00, h10, h01, h11 = hermite_basis(tau)
         m = g["mtp"]
         bend = h00 * m[..., 0] + h10 * m[..., 1] - early  # from the push-off bend, continuing its rate, to 0
-        plane = body_rotation(yaw, pitch, roll)  # stance.foot_rotation, its plane made once for both
+        plane = body_rotation(yaw, pitch, roll)  # the foot's plane, made once for foot and toe
         return (
             self._ground_path(g, tau, h10, h11),
             self._height_basis(g, tau),
