@@ -30,10 +30,9 @@ import numpy as np
 
 from ..errors import UnwalkableError
 from ..motion import Motion
-from ..shared.ik import LegRest, leg_angles
 from ..shared.skeleton import PARENT, SEGMENT_INDEX, SEGMENTS, SIDES
 from ..shared.transforms import apply, normalize
-from .metrics import contact_slips, sole_tracks
+from .metrics import contact_slips, leg_joints, sole_tracks
 
 SINK = 0.002  # m a sole point may be below the terrain
 SOLE = ("heel", "ball", "toe", "mid")  # the sole points checked (metrics.sole_tracks)
@@ -171,18 +170,15 @@ def _lengths(v) -> np.ndarray:
 
 
 def bending(motion: Motion, limits: dict | None = None) -> Violation | None:
-    """The first leg joint bent out of `limits` (default JOINT_RANGE), the farthest out. The
-    angles as metrics.joint_angles measures them, from the same joint positions."""
+    """The first leg joint bent out of `limits` (default JOINT_RANGE), the farthest out (the
+    angles as metrics.joint_angles measures them)."""
     T, rig = motion.transforms, motion.rig
     limits = JOINT_RANGE if limits is None else limits
-    pelvis_rot = T[:, SEGMENT_INDEX["pelvis"], :3, :3]
     worst = None
     for side in SIDES:
-        leg = LegRest.of(rig, side)
+        leg, hip, knee, _, angles = leg_joints(T, rig, side)
         thigh, shin = T[:, SEGMENT_INDEX[f"thigh.{side}"]], T[:, SEGMENT_INDEX[f"shin.{side}"]]
-        foot = T[:, SEGMENT_INDEX[f"foot.{side}"]]
-        hip, knee, ankle = apply(thigh, leg.hip), apply(shin, leg.knee), apply(shin, leg.ankle)
-        angles = leg_angles(leg, hip, knee, apply(foot, leg.ankle), pelvis_rot, foot[:, :3, :3])
+        ankle = apply(shin, leg.ankle)  # where the shin ends: the knee's bend is measured to it
         hip_flex, knee_flex, ankle_flex = (np.degrees(a) for a in angles)
         bend = np.cross(normalize(knee - hip), normalize(ankle - knee))
         backwards = np.einsum("fi,fi->f", bend, thigh[:, :3, 0]) < 0  # about the thigh's lateral axis

@@ -134,16 +134,22 @@ def route_distance(transforms, rig: RigGeometry, path) -> np.ndarray:
 def joint_angles(transforms, rig: RigGeometry) -> dict:
     """{side: {'hip','knee','ankle'}: (F,) degrees} flexion curves (see ik.leg_angles)."""
     out = {}
-    pelvis_rot = transforms[:, SEGMENT_INDEX["pelvis"], :3, :3]
     for side in SIDES:
-        leg = LegRest.of(rig, side)
-        hip = apply(transforms[:, SEGMENT_INDEX[f"thigh.{side}"]], leg.hip)
-        knee = apply(transforms[:, SEGMENT_INDEX[f"shin.{side}"]], leg.knee)
-        ankle = apply(transforms[:, SEGMENT_INDEX[f"foot.{side}"]], leg.ankle)
-        foot_rot = transforms[:, SEGMENT_INDEX[f"foot.{side}"], :3, :3]
-        h, k, a = leg_angles(leg, hip, knee, ankle, pelvis_rot, foot_rot)
+        h, k, a = leg_joints(transforms, rig, side)[4]
         out[side] = {"hip": np.degrees(h), "knee": np.degrees(k), "ankle": np.degrees(a)}
     return out
+
+
+def leg_joints(transforms, rig: RigGeometry, side: str):
+    """One leg's rest (LegRest), its hip, knee and ankle (F, 3) as thigh, shin and foot carry
+    them, and their flexion (hip, knee, ankle; (F,) radians, ik.leg_angles)."""
+    leg = LegRest.of(rig, side)
+    hip = apply(transforms[:, SEGMENT_INDEX[f"thigh.{side}"]], leg.hip)
+    knee = apply(transforms[:, SEGMENT_INDEX[f"shin.{side}"]], leg.knee)
+    ankle = apply(transforms[:, SEGMENT_INDEX[f"foot.{side}"]], leg.ankle)
+    foot_rot = transforms[:, SEGMENT_INDEX[f"foot.{side}"], :3, :3]
+    pelvis_rot = transforms[:, SEGMENT_INDEX["pelvis"], :3, :3]
+    return leg, hip, knee, ankle, leg_angles(leg, hip, knee, ankle, pelvis_rot, foot_rot)
 
 
 def local_rotations(transforms) -> np.ndarray:
