@@ -26,7 +26,7 @@ from ..low.determinants import END, MDS, MS, START, Determinants
 from ..shared.curves import Profile, cubic, handles
 from ..shared.ik import knee_hip_distance
 from ..shared.skeleton import SIDE_SIGN, RigGeometry
-from ..shared.transforms import body_rotation
+from ..shared.transforms import body_rotation, rotate
 from .stance import StanceModel, level_steps
 
 # where along the stance foot (heel 0, toe 1) the summit lies: on level ground with the hip a
@@ -205,7 +205,7 @@ def _support_height(plan, stance, rig, legs, dets, keys, idx, leg_side, foot, kn
     t = keys.t[idx]
     xy = path.to_world_xy(keys.s[idx], keys.lat[idx])
     rot = body_rotation(path.heading(keys.s[idx]) + dets.yaw_offset(t), 0.0, dets.roll(t))
-    offset = np.einsum("...ij,...j->...i", rot, rig.hip_offsets[leg_side])
+    offset = rotate(rot, rig.hip_offsets[leg_side])
     ankle = stance.ankle(foot, np.zeros(len(idx)))
     d = np.array([float(knee_hip_distance(leg, knee_flexion)) for leg in legs])[leg_side]
     horiz = np.linalg.norm(xy + offset[:, :2] - ankle[:, :2], axis=-1)

@@ -26,7 +26,7 @@ import numpy as np
 from ..high.planner import Plan
 from ..shared.ik import knee_direction, knee_hip_distance, legs_by_side, two_bone_parts
 from ..shared.skeleton import SIDES, RigGeometry
-from ..shared.transforms import about_point, body_rotation, norm, rot_x, surface_angles
+from ..shared.transforms import about_point, body_rotation, norm, rot_x, rotate, surface_angles
 
 REACH_MARGIN = 0.99  # contact events keep the leg this far inside its reach
 # At heel strike the knee is nearly straight (normative about 5°, Schwartz et al. 2008): the
@@ -217,9 +217,9 @@ class StanceModel:
         origin = self.plan.position[k]
         r_foot = plane @ rot_x(-np.asarray(phi, float))
         pivot = np.where((phi >= 0)[..., None], heel, mtp)
-        pivot_w = origin + np.einsum("...ij,...j->...i", plane, pivot - origin_rest)
+        pivot_w = origin + rotate(plane, pivot - origin_rest)
         t_foot = about_point(r_foot, pivot, pivot_w)
-        mtp_w = origin + np.einsum("...ij,...j->...i", plane, mtp - origin_rest)
+        mtp_w = origin + rotate(plane, mtp - origin_rest)
         t_toe_flat = about_point(plane, mtp, mtp_w)
         t_toe = np.where((phi < 0)[..., None, None], t_toe_flat, t_foot)
         return t_foot, t_toe

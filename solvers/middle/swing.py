@@ -38,7 +38,7 @@ import numpy as np
 
 from ..shared.curves import Profile, hermite, hermite_basis, smoothstep
 from ..shared.ik import knee_hip_distance
-from ..shared.transforms import body_rotation, rigid, rot_x
+from ..shared.transforms import body_rotation, rigid, rot_x, rotate
 from .stance import StanceModel, _round_ramp, level_steps
 from .swing_lp import least_cost
 
@@ -83,11 +83,6 @@ def _rest_of(feet, side, *names):
     """(..., len(names), 3) the rest points `names` of each footprint's foot (FootRest, one per
     side), gathered at `side` (...)."""
     return np.stack([[getattr(f, n) for n in names] for f in feet]).take(side, axis=0)
-
-
-def _rotate(r, p):
-    """Rotations r (..., 3, 3) applied to points p (..., 3), as transforms.apply does."""
-    return np.einsum("...ij,...j->...i", r, p)
 
 
 def _reach_samples(t0, t1):
@@ -472,8 +467,8 @@ class SwingModel:
         """The rotations and translations of _attach's transforms, ((r_foot, t), (r_toe, t)):
         the sole points are found from these without making the 4 x 4 matrices."""
         rest = _rest_of(self.stance.feet, self._side(i), "ankle", "mtp")
-        foot_t = ankle - _rotate(r_foot, rest[..., 0, :])
-        toe_t = (_rotate(r_foot, rest[..., 1, :]) + foot_t) - _rotate(r_toe, rest[..., 1, :])
+        foot_t = ankle - rotate(r_foot, rest[..., 0, :])
+        toe_t = (rotate(r_foot, rest[..., 1, :]) + foot_t) - rotate(r_toe, rest[..., 1, :])
         return (r_foot, foot_t), (r_toe, toe_t)
 
     def sole_points(self, t_foot, t_toe, side):
@@ -487,7 +482,7 @@ class SwingModel:
         (r_foot, foot_t), (r_toe, toe_t) = carried
         rest = _rest_of(self.stance.feet, side, "heel", "ball", "toe", "origin")
         by = ((r_foot, foot_t), (r_toe, toe_t), (r_toe, toe_t), (r_foot, foot_t))
-        return np.stack([_rotate(r, rest[..., n, :]) + t for n, (r, t) in enumerate(by)], axis=-2)
+        return np.stack([rotate(r, rest[..., n, :]) + t for n, (r, t) in enumerate(by)], axis=-2)
 
     # --- collision avoidance and least energy ------------------------------------------------
     @staticmethod

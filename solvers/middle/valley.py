@@ -29,7 +29,7 @@ from ..shared.ik import (
     two_bone_parts,
 )
 from ..shared.skeleton import RigGeometry
-from ..shared.transforms import apply
+from ..shared.transforms import apply, rotate
 from .pelvis import PelvisModel
 from .stance import StanceModel, level_steps
 
@@ -122,7 +122,7 @@ def valley_problem(
     area, level = _area(model, rig, legs, mds, trail, lead, summit_knee)
     nominal = np.column_stack([keys.s[mds], keys.z[mds]])
     _, rot = model.world(base, times)
-    hip_offset = np.einsum("...ij,...j->...i", rot, model.hip_offsets[leg_side][:, :, None, :])
+    hip_offset = rotate(rot, model.hip_offsets[leg_side][:, :, None, :])
     foot_rot = t_foot[..., :3, :3]
     probe = np.argmax(_apart(_hips(model, base, weight, hip_offset, 0.0, 0.0), ankle), axis=-1)
     return ValleyProblem(

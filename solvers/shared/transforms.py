@@ -129,13 +129,18 @@ def rigid(rotation, translation):
 def about_point(rotation, rest_point, world_point):
     """Rigid transform that rotates by `rotation` and carries `rest_point` onto `world_point`."""
     rotation = np.asarray(rotation, float)
-    return rigid(rotation, np.asarray(world_point) - np.einsum("...ij,...j->...i", rotation, rest_point))
+    return rigid(rotation, np.asarray(world_point) - rotate(rotation, rest_point))
+
+
+def rotate(rotation, points):
+    """Rotations (..., 3, 3) applied to points (..., 3)."""
+    return np.einsum("...ij,...j->...i", rotation, points)
 
 
 def apply(transform, points):
     """Apply (..., 4, 4) transforms to (..., 3) points."""
     transform = np.asarray(transform)
-    return np.einsum("...ij,...j->...i", transform[..., :3, :3], points) + transform[..., :3, 3]
+    return rotate(transform[..., :3, :3], points) + transform[..., :3, 3]
 
 
 def sandwich(left, stack, right):
