@@ -177,7 +177,8 @@ def _feet(plan: Plan, stance: StanceModel, swing: SwingModel, times):
     idx = [np.searchsorted(swing.first, k[~ground]) for k, ground, _ in feet]
     if len(idx[0]) + len(idx[1]):
         t_foot, t_toe = swing.transforms(np.concatenate(idx), np.concatenate([times[~g] for _, g, _ in feet]))
-        for (_, ground, (foot, toe)), part in zip(feet, np.split(np.arange(len(t_foot)), [len(idx[0])])):
+        parts = (slice(0, len(idx[0])), slice(len(idx[0]), None))
+        for (_, ground, (foot, toe)), part in zip(feet, parts):
             foot[~ground], toe[~ground] = t_foot[part], t_toe[part]
     for s_idx, (k, ground, _) in enumerate(feet):
         flying = ~ground
